@@ -44,7 +44,7 @@ void write_models(const fs::path& dir) {
   write_text(dir / "garbage.ply", "this is not a mesh\n");
 }
 
-// A manifest of 10 jobs over the models in `in` (absolute paths), outputs relative to the
+// A manifest of 11 jobs over the models in `in` (absolute paths), outputs relative to the
 // manifest. Job 4 reads a garbage file and job 7 a missing one.
 json manifest_json(const fs::path& in) {
   auto p = [&](const std::string& name) { return (in / name).string(); };
@@ -69,6 +69,10 @@ json manifest_json(const fs::path& in) {
                     {"energy", "bilaplacian"},
                     {"no-self-intersections", false}}}});
   jobs.push_back({{"command", "check"}, {"params", {{"mesh", p("body2.ply")}, {"no-self-intersections", true}}}});
+  jobs.push_back({{"command", "simplify"},
+                  {"params", {{"mesh", p("body0.ply")}, {"out", "body0_simplified.ply"}, {"ratio", 0.5},
+                              {"lock-lines", p("body0.csv")}, {"lock-distance", 20.0}}},
+                  {"report", "body0_simplify.json"}});
   return {{"jobs", jobs}};
 }
 
@@ -85,12 +89,12 @@ TEST(Batch, BrokenJobsAreRecordedAndTheOthersSucceed) {
   EXPECT_NE(r.err.find("job 4 (check) failed"), std::string::npos) << r.err;
   const json s = read_json(out / "summary.json");
   EXPECT_EQ(s["command"], "batch");
-  EXPECT_EQ(s["jobs_total"], 10);
-  EXPECT_EQ(s["jobs_in_shard"], 10);
+  EXPECT_EQ(s["jobs_total"], 11);
+  EXPECT_EQ(s["jobs_in_shard"], 11);
   EXPECT_EQ(s["failed"], 2);
-  EXPECT_EQ(s["ok"], 8);
-  ASSERT_EQ(s["jobs"].size(), 10u);
-  for (std::size_t k = 0; k < 10; ++k) {
+  EXPECT_EQ(s["ok"], 9);
+  ASSERT_EQ(s["jobs"].size(), 11u);
+  for (std::size_t k = 0; k < 11; ++k) {
     const json& j = s["jobs"][k];
     EXPECT_EQ(j["index"], k);
     EXPECT_TRUE(j["timings_s"].contains("job"));
@@ -125,6 +129,12 @@ TEST(Batch, BrokenJobsAreRecordedAndTheOthersSucceed) {
   EXPECT_EQ(read_json(out / "body2_repair.json")["command"], "repair");
   EXPECT_EQ(io::read_mesh(out / "body1.obj"), io::read_mesh(in / "body1.ply"));
   EXPECT_EQ(s["jobs"][5]["figures"]["faces"], io::read_mesh(in / "body1.ply").num_faces());
+  const json simp = read_json(out / "body0_simplify.json");
+  EXPECT_EQ(simp["command"], "simplify");
+  EXPECT_EQ(simp["ratio"], 0.5);
+  EXPECT_EQ(simp["target_reached"], true);
+  EXPECT_LT(simp["output"]["faces"].get<std::size_t>(), io::read_mesh(in / "body0.ply").num_faces());
+  EXPECT_EQ(s["jobs"][10]["figures"]["output_faces"], simp["output"]["faces"]);
 }
 
 TEST(Batch, ShardsTogetherRunEveryJobOnce) {
@@ -139,15 +149,15 @@ TEST(Batch, ShardsTogetherRunEveryJobOnce) {
     EXPECT_TRUE(r.err.empty()) << r.err;
     const json s = read_json(out / name);
     EXPECT_EQ(s["shard"]["count"], 2);
-    EXPECT_EQ(s["jobs_in_shard"], 5);
+    EXPECT_EQ(s["jobs_in_shard"], shard[0] == '0' ? 6 : 5);
     for (const auto& j : s["jobs"]) {
       const std::size_t k = j["index"];
       EXPECT_EQ(k % 2, static_cast<std::size_t>(shard[0] - '0'));
       ran.insert(k);
     }
   }
-  ASSERT_EQ(ran.size(), 10u);
-  for (std::size_t k = 0; k < 10; ++k) EXPECT_EQ(ran.count(k), 1u) << k;
+  ASSERT_EQ(ran.size(), 11u);
+  for (std::size_t k = 0; k < 11; ++k) EXPECT_EQ(ran.count(k), 1u) << k;
   // More shards than jobs: the extra shards run nothing and succeed.
   auto empty = test::run_lode({"batch", (out / "manifest.json").string(), "--shard", "11/12", "--summary",
                                (out / "summary_11.json").string(), "-q"});
@@ -171,7 +181,7 @@ TEST(Batch, OutputsAreByteIdenticalWithOneOrTwoJobsAtOnce) {
     EXPECT_EQ(test::read_text(e.path()), test::read_text(two / name)) << name;
     ++compared;
   }
-  EXPECT_EQ(compared, 6u);  // three updates, the bi-Laplacian update, the conversion, the repair
+  EXPECT_EQ(compared, 7u);  // three updates, the bi-Laplacian update, the conversion, the repair, the simplification
 }
 
 TEST(Batch, InvalidManifestsNameTheJobAndFieldAndRunNothing) {
@@ -216,6 +226,12 @@ TEST(Batch, InvalidManifestsNameTheJobAndFieldAndRunNothing) {
   m = good;
   m["jobs"][5]["colour"] = "red";
   expect_refused(m, "job 5: unknown field 'colour'");
+  m = good;
+  m["jobs"][10]["params"].erase("ratio");
+  expect_refused(m, "job 10 (simplify): give field 'ratio' or 'faces', and/or 'max-error'");
+  m = good;
+  m["jobs"][10]["params"].erase("lock-distance");
+  expect_refused(m, "job 10 (simplify): fields 'lock-lines' and 'lock-distance' go together");
   write_text(out / "bad.json", "{\"jobs\": [");
   auto r = test::run_lode({"batch", (out / "bad.json").string()});
   EXPECT_EQ(r.exit_code, 2);
@@ -236,7 +252,7 @@ TEST(Batch, LibraryApiIsolatesJobsAndHonoursCancel) {
     return job.command + "\n";
   };
   const BatchResult r = run_batch(text, p, in.path());
-  ASSERT_EQ(r.results.size(), 10u);
+  ASSERT_EQ(r.results.size(), 11u);
   EXPECT_EQ(r.failed, 3u);
   EXPECT_EQ(r.results[1].status, JobStatus::failed);
   EXPECT_EQ(r.results[1].exit_code, 3);

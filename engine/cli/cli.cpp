@@ -70,6 +70,11 @@ ProgressBar::~ProgressBar() { finish(); }
 void ProgressBar::update(std::string_view stage, double fraction) {
   if (!enabled_) return;
   const std::lock_guard<std::mutex> lock(mutex_);
+  if (fraction >= 1.0) {  // done: erase the bar, so what the command prints next starts a clean line
+    if (drawn_) std::cerr << "\r\033[K" << std::flush;
+    drawn_ = false;
+    return;
+  }
   constexpr int kWidth = 30;
   const double f = std::clamp(fraction, 0.0, 1.0);
   const int filled = static_cast<int>(f * kWidth + 0.5);

@@ -68,6 +68,26 @@ std::string job_report(const BatchJob& job, const BatchJobResult& r) {
     j["seam_vertices_merged"] = sp->seam_vertices_merged;
     j["border_edges_left"] = sp->border_edges_left;
     j["timings_s"] = timings_json(sp->timings_s);
+  } else if (const auto* si = std::get_if<SimplifyOutcome>(&r.details)) {  // as cmd_simplify.cpp writes it
+    j["mesh"] = param_text(job, "mesh");
+    j["out"] = param_text(job, "out");
+    auto number = [&](std::string_view name) -> Json {
+      for (const auto& [k, v] : job.params)
+        if (k == name)
+          if (const auto* d = std::get_if<double>(&v)) return *d;
+      return nullptr;
+    };
+    if (!param_text(job, "lock-lines").empty()) {
+      j["lock_lines"] = param_text(job, "lock-lines");
+      j["lock_distance"] = number("lock-distance");
+    }
+    j["ratio"] = number("ratio");
+    const Json faces = number("faces");
+    j["faces"] = faces.is_null() ? faces : Json(static_cast<uint64_t>(faces.get<double>()));
+    j["max_error_limit"] = number("max-error");
+    const Json angle = number("feature-angle");
+    j["feature_angle_deg"] = angle.is_null() ? Json(SimplifyParams{}.feature_angle_deg) : angle;
+    j.update(simplify_report_json(si->report, si->output_check));
   } else if (const auto* cv = std::get_if<ConvertReport>(&r.details)) {
     j["input"] = param_text(job, "input");
     j["out"] = param_text(job, "output");
@@ -85,7 +105,7 @@ std::string job_report(const BatchJob& job, const BatchJobResult& r) {
 
 Command add_batch(CLI::App& root, Common& common) {
   auto* app = root.add_subcommand("batch", "Run the jobs of a manifest (check, update, snap, clip, repair, convert, "
-                                           "loft, splice) concurrently, each isolated, and write a summary");
+                                           "loft, splice, simplify) concurrently, each isolated, and write a summary");
   struct Opts {
     std::string manifest, shard = "0/1", summary;
     unsigned jobs = 0;

@@ -116,6 +116,19 @@ const std::vector<CommandSpec>& specs() {
           {"rule", Kind::choice, false, {"min-area", "min-perimeter", "synchronous"}},
           {"no-resample", Kind::flag}}},
         {"splice", {{"mesh", Kind::paths_in, true}, {"tolerance", Kind::number}, {"out", Kind::path_out, true}}},
+        {"simplify",
+         {{"mesh", Kind::path_in, true},
+          {"out", Kind::path_out, true},
+          {"ratio", Kind::number},
+          {"faces", Kind::count},
+          {"max-error", Kind::number},
+          {"lock-lines", Kind::path_in},
+          {"lock-distance", Kind::number},
+          {"feature-angle", Kind::number},
+          {"free-borders", Kind::flag},
+          {"normal-turn", Kind::number},
+          {"min-quality", Kind::number},
+          {"no-self-intersections", Kind::flag}}},
     };
     for (auto& c : t) {
       c.opts.push_back(report);
@@ -448,6 +461,29 @@ Figures figures_of(const SpliceReport& r) {
   return f;
 }
 
+// Defects a simplification must not add (as `lode simplify` judges its output): everything
+// lode check counts except being open and the face order.
+bool simplify_defects(const CheckReport& c) {
+  return c.non_manifold_edges > 0 || c.non_manifold_vertices > 0 || c.degenerate_faces > 0 || c.duplicate_faces > 0 ||
+         c.self_intersecting_pairs > 0 || c.flipped_edges > 0;
+}
+
+Figures figures_of(const SimplifyOutcome& o) {
+  const SimplifyReport& r = o.report;
+  Figures f;
+  fig(f, "input_faces", r.input_faces);
+  fig(f, "output_vertices", r.output_vertices);
+  fig(f, "output_faces", r.output_faces);
+  fig(f, "target_faces", r.target_faces);
+  fig(f, "target_reached", r.target_reached);
+  fig(f, "locked_vertices", r.locked_vertices);
+  fig(f, "collapses", r.collapses);
+  fig(f, "max_error", r.max_error);
+  fig(f, "output_valid", o.output_check.valid);
+  fig(f, "output_defects", simplify_defects(o.output_check));
+  return f;
+}
+
 Json figure_json(const BatchFigure& f) {
   return std::visit([](auto v) { return Json(v); }, f);
 }
@@ -647,6 +683,32 @@ void execute(const BatchJob& rj, const JobOptions& o, const RunControl& control,
     res.figures = figures_of(r);
     done(true);
     res.details = std::move(r);
+  } else if (c == "simplify") {
+    SimplifyParams p;
+    p.target_faces = o.count<std::size_t>("faces", 0);
+    p.ratio = o.number("ratio", p.ratio);
+    p.max_error = o.number("max-error", p.max_error);
+    p.feature_angle_deg = o.number("feature-angle", p.feature_angle_deg);
+    p.lock_borders = !o.flag("free-borders");
+    p.max_normal_turn_deg = o.number("normal-turn", p.max_normal_turn_deg);
+    p.min_quality = o.number("min-quality", p.min_quality);
+    p.check_self_intersections = !o.flag("no-self-intersections");
+    p.control = control;
+    const Mesh mesh = io::read_mesh(o.path("mesh"));
+    if (o.get("lock-lines")) {
+      p.lock_lines = io::read_polylines(o.path("lock-lines"));
+      p.lock_distance = o.number("lock-distance", 0);
+    }
+    sw.lap("read");
+    SimplifyResult r = simplify(mesh, p);
+    sw.append(r.report.timings_s);
+    io::write_mesh(r.mesh, o.path("out"));
+    sw.lap("write");
+    SimplifyOutcome out{std::move(r.report), check(r.mesh)};
+    sw.lap("check_output");
+    res.figures = figures_of(out);
+    done(out.report.target_reached && !simplify_defects(out.output_check));
+    res.details = std::move(out);
   } else {
     throw InvalidInput("unknown command '" + c + "'");  // validate_manifest refuses it first
   }
@@ -824,6 +886,21 @@ void validate_manifest(const BatchManifest& m) {
     for (const auto& o : spec->opts)
       if (o.required && !find_param(job, o.name))
         throw InvalidInput(label + ": missing required field '" + std::string(o.name) + "'");
+    if (job.command == "simplify") {  // the same rules as `lode simplify`
+      const BatchValue* ratio = find_param(job, "ratio");
+      if (!ratio && !find_param(job, "faces") && !find_param(job, "max-error"))
+        throw InvalidInput(label + ": give field 'ratio' or 'faces', and/or 'max-error'");
+      if (ratio && find_param(job, "faces")) throw InvalidInput(label + ": fields 'ratio' and 'faces' exclude each other");
+      if (ratio && !(std::get<double>(*ratio) >= 0 && std::get<double>(*ratio) < 1))
+        throw InvalidInput(label + ": field 'ratio' must be in [0, 1)");
+      if (const BatchValue* f = find_param(job, "faces"); f && std::get<double>(*f) < 1)
+        throw InvalidInput(label + ": field 'faces' must be positive");
+      for (const char* k : {"max-error", "lock-distance"})
+        if (const BatchValue* v = find_param(job, k); v && std::get<double>(*v) < 0)
+          throw InvalidInput(label + ": field '" + k + "' must not be negative");
+      if (!find_param(job, "lock-lines") != !find_param(job, "lock-distance"))
+        throw InvalidInput(label + ": fields 'lock-lines' and 'lock-distance' go together");
+    }
     const BatchJob rj = resolved_job(job, *spec, m.base_dir);
     const std::size_t first_out = outs.size();
     job_files(rj, *spec, ins, outs, i);

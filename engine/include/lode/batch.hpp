@@ -1,4 +1,4 @@
-// `lode batch`: many jobs (check, update, snap, clip, repair, convert, loft, splice) from one
+// `lode batch`: many jobs (check, update, snap, clip, repair, convert, loft, splice, simplify) from one
 // manifest, run concurrently on one oneTBB arena, each isolated (an exception in one job is
 // recorded in its result and the others go on). Usable from a server as well as from the CLI:
 // the library runs the pipelines, writes each job's outputs atomically and returns one result
@@ -40,6 +40,7 @@
 #include "lode/control.hpp"
 #include "lode/loft.hpp"
 #include "lode/repair.hpp"
+#include "lode/simplify.hpp"
 #include "lode/snap.hpp"
 #include "lode/splice.hpp"
 #include "lode/update.hpp"
@@ -101,6 +102,12 @@ struct ConvertReport {
   std::size_t vertices = 0, faces = 0, lines = 0, points = 0;
 };
 
+/// What a `simplify` job reports: the simplification and lode::check of its output.
+struct SimplifyOutcome {
+  SimplifyReport report;
+  CheckReport output_check;
+};
+
 /// A key figure of a job's report: a flag, a count or a measure.
 using BatchFigure = std::variant<bool, uint64_t, double>;
 
@@ -118,7 +125,7 @@ struct BatchJobResult {
   Timings timings_s;   ///< the pipeline's stages, plus "read", "write" and "job" (wall time of the job)
   /// The whole report of the pipeline that ran (monostate when the job failed).
   std::variant<std::monostate, CheckReport, UpdateReport, SnapReport, RepairReport, ConvertReport, LoftReport,
-               SpliceReport>
+               SpliceReport, SimplifyOutcome>
       details;
 };
 
