@@ -74,16 +74,17 @@ SimplifyResult simplify(const Mesh& input, const SimplifyParams& params) {
   // unpaired; unify it first, as lode check's faces_to_flip counts.
   const Mesh* mesh = &input;
   Mesh unified;
-  CornerTable ct = build_corner_table(input.tri, nv);
+  VertexCorners vc = build_vertex_corners(input.tri, nv);
+  CornerTable ct = build_corner_table(input.tri, vc);
   if (std::any_of(ct.edge_status.begin(), ct.edge_status.end(), [](EdgeStatus s) { return s == EdgeStatus::flipped; })) {
-    const VertexCorners vc = build_vertex_corners(input.tri, nv);
     const Orientation o = orient_consistently(view(input), ct, vc);
     unified = input;
     for (std::size_t f = 0; f < o.flip.size(); ++f)
       if (o.flip[f]) std::swap(unified.tri[3 * f + 1], unified.tri[3 * f + 2]);
     rep.faces_reoriented = o.flipped_faces;
     mesh = &unified;
-    ct = build_corner_table(unified.tri, nv);
+    vc = build_vertex_corners(unified.tri, nv);
+    ct = build_corner_table(unified.tri, vc);
   }
   clock.stage("topology", 0.05);
 
@@ -116,7 +117,6 @@ SimplifyResult simplify(const Mesh& input, const SimplifyParams& params) {
     merge(m);
   }
   rep.locked_vertices = count(locked);
-  ct = {};
   clock.stage("locks", 0.1);
 
   QemParams qp;
@@ -128,7 +128,8 @@ SimplifyResult simplify(const Mesh& input, const SimplifyParams& params) {
   qp.feature_angle_deg = std::min(params.feature_angle_deg, 180.0);
   qp.check_self_intersections = params.check_self_intersections;
   qp.cancel = params.control.cancel;
-  QemResult q = simplify_qem(view(*mesh), locked, qp);
+  const QemTopology topology{&ct, &vc};
+  QemResult q = simplify_qem(view(*mesh), locked, qp, &topology);
   if (q.stats.cancelled) throw Cancelled("simplify: cancelled during the collapses");
   clock.stage("collapse", 0.95);
 

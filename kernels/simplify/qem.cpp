@@ -249,7 +249,8 @@ struct Scratch {
 
 class Simplifier {
  public:
-  Simplifier(const MeshView& m, std::span<const uint8_t> locked, const QemParams& p) : params_(p) {
+  Simplifier(const MeshView& m, std::span<const uint8_t> locked, const QemParams& p, const QemTopology* topo)
+      : params_(p) {
     const auto t0 = Clock::now();
     nv_ = m.num_vertices();
     nf_ = m.num_faces();
@@ -281,10 +282,21 @@ class Simplifier {
     }
     stats_.target_faces = no_target_ ? 0 : target_;
 
-    const VertexCorners vc = build_vertex_corners(tri_, nv_);
-    CornerTable ct = build_corner_table(tri_, vc);
-    opp_ = std::move(ct.opp);
-    vcorner_ = std::move(ct.vcorner);
+    VertexCorners own_vc;
+    CornerTable own_ct;
+    if (!topo) {
+      own_vc = build_vertex_corners(tri_, nv_);
+      own_ct = build_corner_table(tri_, own_vc);
+    }
+    const VertexCorners& vc = topo ? *topo->vertex_corners : own_vc;
+    const CornerTable& ct = topo ? *topo->corner_table : own_ct;
+    if (topo) {
+      opp_ = ct.opp;
+      vcorner_ = ct.vcorner;
+    } else {
+      opp_ = std::move(own_ct.opp);
+      vcorner_ = std::move(own_ct.vcorner);
+    }
     const std::vector<EdgeStatus>& status = ct.edge_status;
 
     vflag_.assign(nv_, 0);
@@ -301,6 +313,7 @@ class Simplifier {
     ecost_.assign(tri_.size(), kInfF);
     ccost_.assign(nv_, kInfF);
     cother_.assign(nv_, kNone);
+    cslot_.assign(nv_, kNone);
     fround_.assign(nf_, 0);
     fjob_.assign(nf_, kNone);
     fmf_.assign(nf_, kNone);
@@ -541,7 +554,7 @@ class Simplifier {
     cother_[v] = kNone;
     if (vflag_[v] & (kRemoved | kFrozen | kLocked | kBlocked)) return;
     float best = kInfF;
-    uint32_t bw = kNone;
+    uint32_t bw = kNone, be = kNone;
     const auto& sk = skip_[v];
     for_edges(v, [&](uint32_t w, uint32_t e) {
       const float c = ecost_[e];
@@ -550,10 +563,27 @@ class Simplifier {
       if (survivor_of(v, w, opp_[e] == kNone) != w) return true;
       best = c;
       bw = w;
+      be = e;
       return true;
     });
     ccost_[v] = best;
     cother_[v] = bw;
+    cslot_[v] = be;
+  }
+  /// A corner opposite the edge (u, w): the one remembered with u's candidate when it still is,
+  /// else found on u's fan (kNone when they are not neighbours).
+  [[nodiscard]] uint32_t edge_slot(uint32_t u, uint32_t w) const {
+    const uint32_t e = cslot_[u];
+    if (e != kNone && !fdead_[face_of(e)]) {
+      const uint32_t a = tri_[next_corner(e)], b = tri_[prev_corner(e)];
+      if ((a == u && b == w) || (a == w && b == u)) return e;
+    }
+    uint32_t slot = kNone;
+    for_edges(u, [&](uint32_t x, uint32_t c) {
+      if (x == w) slot = c;
+      return slot == kNone;
+    });
+    return slot;
   }
   void clear_skips(uint32_t v) {
     skip_[v] = {kNone, kNone, kNone};
@@ -782,11 +812,7 @@ class Simplifier {
   /// Phase 1: the plan and how many faces it moves.
   Verdict prepare(Job& j) const {
     const uint32_t u = j.u, w = j.w;
-    uint32_t slot = kNone;
-    for_edges(u, [&](uint32_t x, uint32_t e) {
-      if (x == w) slot = e;
-      return slot == kNone;
-    });
+    const uint32_t slot = edge_slot(u, w);
     if (slot == kNone) return Verdict::link;
     j.plan = plan_edge(u, w, opp_[slot] == kNone);
     const Plan& pl = j.plan;
@@ -1164,7 +1190,7 @@ class Simplifier {
         if (o != r && o != sv && skip_[x][0] == kNone && !(vflag_[x] & kBlocked)) {
           if (!(vflag_[x] & (kRemoved | kFrozen | kLocked)) && survivor_of(x, sv, opp_[e] == kNone) == sv) {
             const float c = ecost_[e];
-            if (c < ccost_[x] || (c == ccost_[x] && c < kInfF && sv < o)) ccost_[x] = c, cother_[x] = sv;
+            if (c < ccost_[x] || (c == ccost_[x] && c < kInfF && sv < o)) ccost_[x] = c, cother_[x] = sv, cslot_[x] = e;
           }
           return true;
         }
@@ -1245,11 +1271,7 @@ class Simplifier {
         if (c > error_goal && removing > goal / 6) break;
         const uint32_t w = cother_[u];
         if (touch_[u] == round || touch_[w] == round) continue;
-        uint32_t slot = kNone;
-        for_edges(u, [&](uint32_t x, uint32_t e) {
-          if (x == w) slot = e;
-          return slot == kNone;
-        });
+        const uint32_t slot = edge_slot(u, w);
         if (slot == kNone) continue;
         const uint32_t a = tri_[slot], o = opp_[slot], b = o == kNone ? kNone : tri_[o];
         if (apex_[a] == round || (b != kNone && apex_[b] == round)) continue;
@@ -1401,7 +1423,7 @@ class Simplifier {
   mutable std::vector<uint8_t> cert_;  // star certificates (star_cert)
   std::vector<Quadric> q_;
   std::vector<float> ecost_, ccost_;
-  std::vector<uint32_t> cother_, parent_, touch_, apex_, claim_, near_;
+  std::vector<uint32_t> cother_, cslot_, parent_, touch_, apex_, claim_, near_;
   std::vector<std::array<uint32_t, 3>> skip_;
   std::vector<uint32_t> renamed_;  // the round's renamed corners, per job
   // Faces: the round in which each got its current geometry; for faces a collapse of the current
@@ -1420,9 +1442,12 @@ class Simplifier {
 
 }  // namespace
 
-QemResult simplify_qem(const MeshView& mesh, std::span<const uint8_t> locked, const QemParams& params) {
+QemResult simplify_qem(const MeshView& mesh, std::span<const uint8_t> locked, const QemParams& params,
+                       const QemTopology* topology) {
   assert(locked.empty() || locked.size() == mesh.num_vertices());
-  Simplifier s(mesh, locked, params);
+  assert(!topology || (topology->corner_table && topology->vertex_corners &&
+                       topology->corner_table->opp.size() == mesh.tri.size()));
+  Simplifier s(mesh, locked, params, topology);
   return s.run();
 }
 

@@ -65,6 +65,7 @@
 #include <vector>
 
 #include "kernels/core/mesh_view.hpp"
+#include "kernels/topology/corner_table.hpp"
 
 namespace lode::kernels {
 
@@ -117,10 +118,18 @@ struct QemResult {
   QemStats stats;
 };
 
+/// Connectivity of the input that a caller already has (both built from mesh.tri), so the
+/// kernel does not build it again. The kernel copies what it patches.
+struct QemTopology {
+  const CornerTable* corner_table = nullptr;
+  const VertexCorners* vertex_corners = nullptr;
+};
+
 /// Simplifies `mesh` (world coordinates) by constrained edge collapses. `locked` is empty or has
 /// one entry per vertex (non-zero: locked). Input faces with out-of-range ids are a
 /// precondition violation (the engine validates); defective input (borders, non-manifold
 /// edges, mixed orientation) is handled by freezing what cannot be collapsed safely.
-QemResult simplify_qem(const MeshView& mesh, std::span<const uint8_t> locked, const QemParams& params = {});
+QemResult simplify_qem(const MeshView& mesh, std::span<const uint8_t> locked, const QemParams& params = {},
+                       const QemTopology* topology = nullptr);
 
 }  // namespace lode::kernels
