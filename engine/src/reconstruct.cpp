@@ -98,10 +98,16 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
   // 1. Signed distance band and its zero level. Quads of side h split into two triangles have
   // edges h and sqrt(2) h: h = l_rec / 1.1 makes their mean about l_rec.
   rep.voxel = p.edge / 1.1;
-  rep.sign_method = "generalized winding number (fast dipole tree), threshold 1/2";
+  rep.sign_method =
+      "generalized winding number (fast dipole tree), threshold 1/2; evaluated per voxel within 1.5 voxels of the input, "
+      "once per connected region of farther voxels in each 8^3 leaf";
   FieldSurface fs = level_set_surface(in, origin, rep.voxel, 3);
   rep.active_voxels = fs.active_voxels;
   rep.inside_voxels = fs.inside_voxels;
+  rep.winding_evaluations = fs.winding_evaluations;
+  rep.timings_s.emplace_back("level_set.distance", fs.distance_s);
+  rep.timings_s.emplace_back("level_set.sign", fs.sign_s);
+  rep.timings_s.emplace_back("level_set.extract", fs.extract_s);
   Mesh m;
   m.x = std::move(fs.x), m.y = std::move(fs.y), m.z = std::move(fs.z), m.tri = std::move(fs.tri);
   if (m.num_faces() == 0) throw InvalidInput("reconstruct: no surface found at this --edge (the model is thinner than a cell?)");

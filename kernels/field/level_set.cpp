@@ -91,25 +91,73 @@ FieldSurface level_set_surface(const MeshView& m, const std::array<double, 3>& o
       adapter, *xform, hw, hw, openvdb::tools::UNSIGNED_DISTANCE_FIELD);
   out.distance_s = since(t0);
 
-  // Signs: winding number >= 1/2 is inside. Voxels are visited leaf by leaf in parallel; each
-  // leaf's results depend only on its voxels, so the grid is the same whatever the threads.
+  // Signs: winding number >= 1/2 is inside. The winding number is the expensive part (each
+  // evaluation near the surface sums exact solid angles of many faces), so it is evaluated only
+  // where the sign can change between neighbours. Two 6-neighbour voxels both farther than one
+  // voxel from the input cannot have the surface between them (a surface crossing the segment
+  // joining their centres passes within half a voxel of one of them). The band's distances are
+  // distances to the nearest face OpenVDB tried, an upper bound of the true distance, so "far"
+  // is taken at 1.5 voxels to leave that half a voxel of slack. Each connected region
+  // of such "far" voxels inside a leaf shares one sign: it is evaluated once, at the region's
+  // voxel farthest from the surface (where w is most clear-cut). Voxels within a voxel of the
+  // input are evaluated one by one. Leaves are independent, so the grid is the same whatever the
+  // threads.
   const auto t1 = Clock::now();
   const WindingTree tree(m, o);
   openvdb::tree::LeafManager<openvdb::FloatTree> leaves(grid->tree());
-  std::vector<std::size_t> inside(leaves.leafCount(), 0), active(leaves.leafCount(), 0);
+  std::vector<std::size_t> inside(leaves.leafCount(), 0), active(leaves.leafCount(), 0), evaluated(leaves.leafCount(), 0);
+  const float far = static_cast<float>(1.5 * voxel);
+  using Leaf = openvdb::FloatTree::LeafNodeType;
+  constexpr openvdb::Index kN = Leaf::SIZE, kDim = Leaf::DIM;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, leaves.leafCount(), 4), [&](const tbb::blocked_range<std::size_t>& r) {
+    std::array<openvdb::Index, kN> parent{};
+    std::array<uint8_t, kN> sign{};  // 0: not decided, 1: outside, 2: inside
+    auto find = [&](openvdb::Index i) {
+      while (parent[i] != i) i = parent[i] = parent[parent[i]];
+      return i;
+    };
+    auto wind = [&](const Leaf& leaf, openvdb::Index i) {
+      const openvdb::Vec3d w = xform->indexToWorld(leaf.offsetToGlobalCoord(i));
+      return tree.winding({w.x(), w.y(), w.z()}) >= 0.5 ? uint8_t{2} : uint8_t{1};
+    };
     for (std::size_t li = r.begin(); li < r.end(); ++li) {
-      auto& leaf = leaves.leaf(li);
+      Leaf& leaf = leaves.leaf(li);
+      const auto& mask = leaf.getValueMask();
+      auto is_far = [&](openvdb::Index i) { return mask.isOn(i) && leaf.getValue(i) > far; };
+      for (openvdb::Index i = 0; i < kN; ++i) parent[i] = i, sign[i] = 0;
+      // Union far voxels with their +x, +y, +z neighbours in the leaf (offset = x*64 + y*8 + z).
+      for (openvdb::Index i = 0; i < kN; ++i) {
+        if (!is_far(i)) continue;
+        const openvdb::Index x = i >> 6, y = (i >> 3) & 7, z = i & 7;
+        for (const openvdb::Index j : {x + 1 < kDim ? i + 64 : kN, y + 1 < kDim ? i + 8 : kN, z + 1 < kDim ? i + 1 : kN}) {
+          if (j == kN || !is_far(j)) continue;
+          const openvdb::Index a = find(i), b = find(j);
+          if (a == b) continue;
+          // Keep as root the voxel farther from the surface (ties: the lower offset) so the root
+          // is the region's evaluation point, whatever the union order.
+          const float va = leaf.getValue(a), vb = leaf.getValue(b);
+          if (va > vb || (va == vb && a < b)) parent[b] = a; else parent[a] = b;
+        }
+      }
       for (auto it = leaf.beginValueOn(); it; ++it) {
-        const openvdb::Vec3d w = xform->indexToWorld(it.getCoord());
+        const openvdb::Index i = it.pos();
         ++active[li];
-        if (tree.winding({w.x(), w.y(), w.z()}) >= 0.5) {
+        uint8_t s;
+        if (is_far(i)) {
+          const openvdb::Index root = find(i);
+          if (sign[root] == 0) sign[root] = wind(leaf, root), ++evaluated[li];
+          s = sign[root];
+        } else {
+          s = wind(leaf, i), ++evaluated[li];
+        }
+        if (s == 2) {
           it.setValue(-it.getValue());
           ++inside[li];
         }
       }
     }
   });
+  for (std::size_t i = 0; i < inside.size(); ++i) out.winding_evaluations += evaluated[i];
   for (std::size_t i = 0; i < inside.size(); ++i) out.inside_voxels += inside[i], out.active_voxels += active[i];
   grid->setGridClass(openvdb::GRID_LEVEL_SET);
   // The background beyond the band was "outside" everywhere; inside the body it must be inside.

@@ -27,6 +27,7 @@ struct FieldSurface {
   std::vector<double> x, y, z;  ///< world coordinates
   std::vector<uint32_t> tri;
   std::size_t active_voxels = 0, inside_voxels = 0;
+  std::size_t winding_evaluations = 0;  ///< level_set_surface: voxels whose sign took a winding number
   double distance_s = 0, sign_s = 0, extract_s = 0;
 };
 
