@@ -3,14 +3,17 @@
 // The files are generated once into a temporary directory; each benchmark runs a few iterations.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <iterator>
 #include <string>
 
 #include <unistd.h>
 
 #include "lode/io.hpp"
+#include "support/bench_support.hpp"
 
 namespace fs = std::filesystem;
 
@@ -101,3 +104,50 @@ BENCHMARK(BM_ReadStlBinary)->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK(BM_WritePlyBinary)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_WriteObj)->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK(BM_WriteStlBinary)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// Every mesh format on the suite's generated orebodies (100k, 1M; 4M in the full run): write,
+// then read back. Args: triangles, format (index into kFormats).
+namespace {
+
+constexpr const char* kFormats[] = {"ply", "obj", "stl", "off", "ts", "dxf", "dtm"};
+
+void orebody_formats(benchmark::internal::Benchmark* b) {
+  for (std::size_t n : lode::bench::orebody_sizes())
+    for (int f = 0; f < static_cast<int>(std::size(kFormats)); ++f) b->Args({static_cast<int64_t>(n), f});
+}
+
+fs::path orebody_file(std::size_t triangles, int format) {
+  return corpus().dir / ("orebody_" + std::to_string(triangles) + "." + kFormats[format]);
+}
+
+void BM_WriteOrebody(benchmark::State& state) {
+  const lode::Mesh& m = lode::bench::orebody(static_cast<std::size_t>(state.range(0)));
+  const fs::path path = orebody_file(static_cast<std::size_t>(state.range(0)), static_cast<int>(state.range(1)));
+  for (auto _ : state) lode::io::write_mesh(m, path);
+  state.SetLabel(kFormats[state.range(1)]);
+  state.counters["MB"] = static_cast<double>(fs::file_size(path)) / 1e6;
+  state.counters["triangles/s"] =
+      benchmark::Counter(static_cast<double>(m.num_faces()), benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void BM_ReadOrebody(benchmark::State& state) {
+  const lode::Mesh& m = lode::bench::orebody(static_cast<std::size_t>(state.range(0)));
+  const fs::path path = orebody_file(static_cast<std::size_t>(state.range(0)), static_cast<int>(state.range(1)));
+  if (!fs::exists(path)) lode::io::write_mesh(m, path);
+  double peak = 0;
+  for (auto _ : state) {
+    lode::bench::PeakMemory mem;
+    lode::Mesh r = lode::io::read_mesh(path);
+    benchmark::DoNotOptimize(r.tri.data());
+    peak = std::max(peak, mem.bytes());
+  }
+  state.SetLabel(kFormats[state.range(1)]);
+  state.counters["peak_bytes_per_triangle"] = peak / static_cast<double>(m.num_faces());
+  state.counters["triangles/s"] =
+      benchmark::Counter(static_cast<double>(m.num_faces()), benchmark::Counter::kIsIterationInvariantRate);
+}
+
+}  // namespace
+
+BENCHMARK(BM_WriteOrebody)->Apply(orebody_formats)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
+BENCHMARK(BM_ReadOrebody)->Apply(orebody_formats)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);

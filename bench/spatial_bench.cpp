@@ -2,6 +2,8 @@
 // scene build, and the exact self-intersection check (triangles/s). Sizes: 100k and 1M faces.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+
 #include "support/bench_support.hpp"
 #include "engine/src/mesh_view.hpp"
 #include "kernels/spatial/scene.hpp"
@@ -12,13 +14,17 @@ using namespace lode::kernels;
 
 static void BM_SceneBuild(benchmark::State& state) {
   const Mesh& m = bench::orebody(static_cast<std::size_t>(state.range(0)));
+  double peak = 0;
   for (auto _ : state) {
+    bench::PeakMemory mem;
     Scene s(view(m));
     benchmark::DoNotOptimize(s.num_faces());
+    peak = std::max(peak, mem.bytes());
   }
+  state.counters["index_bytes_per_triangle"] = peak / static_cast<double>(m.num_faces());
   state.counters["triangles/s"] = benchmark::Counter(static_cast<double>(m.num_faces()), benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_SceneBuild)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SceneBuild)->Apply(bench::sizes)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 static void BM_ClosestPoints(benchmark::State& state) {
   const Mesh& m = bench::orebody(static_cast<std::size_t>(state.range(0)));
@@ -31,7 +37,7 @@ static void BM_ClosestPoints(benchmark::State& state) {
   }
   state.counters["queries/s"] = benchmark::Counter(static_cast<double>(q.x.size()), benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_ClosestPoints)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ClosestPoints)->Apply(bench::sizes)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 static void BM_RayHits(benchmark::State& state) {
   const Mesh& m = bench::orebody(static_cast<std::size_t>(state.range(0)));
@@ -44,7 +50,7 @@ static void BM_RayHits(benchmark::State& state) {
   }
   state.counters["queries/s"] = benchmark::Counter(static_cast<double>(q.x.size()), benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_RayHits)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RayHits)->Apply(bench::sizes)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 static void BM_SelfIntersections(benchmark::State& state) {
   const Mesh& m = bench::orebody(static_cast<std::size_t>(state.range(0)));
@@ -53,4 +59,4 @@ static void BM_SelfIntersections(benchmark::State& state) {
   state.counters["pairs"] = static_cast<double>(found);
   state.counters["triangles/s"] = benchmark::Counter(static_cast<double>(m.num_faces()), benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_SelfIntersections)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SelfIntersections)->Apply(bench::sizes)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -17,13 +17,13 @@ static void BM_CornerTable(benchmark::State& state) {
   }
   state.counters["triangles/s"] = benchmark::Counter(static_cast<double>(m.num_faces()), benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_CornerTable)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_CornerTable)->Apply(bench::sizes)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 static void BM_Components(benchmark::State& state) {
   const Mesh& m = bench::orebody(static_cast<std::size_t>(state.range(0)));
   for (auto _ : state) benchmark::DoNotOptimize(connected_components(m.tri, m.num_vertices()).count);
 }
-BENCHMARK(BM_Components)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Components)->Apply(bench::sizes)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 static void BM_KRing(benchmark::State& state) {
   const Mesh& m = bench::orebody(1000000);

@@ -37,29 +37,6 @@ Polylines acceptance_lines(std::size_t triangles) {
 
 constexpr uint32_t kAcceptanceRings = 7;
 
-// One open line of `points` control points spaced one mean edge apart, `offset` above the top
-// of the lens: the same ROI size in vertices whatever the model size.
-Polylines fixed_roi_line(const Mesh& m, std::size_t points, double offset) {
-  const double edge = [&] {
-    double s = 0;
-    for (std::size_t f = 0; f < m.num_faces(); ++f) {
-      const uint32_t a = m.tri[3 * f], b = m.tri[3 * f + 1];
-      s += std::hypot(m.x[a] - m.x[b], m.y[a] - m.y[b], m.z[a] - m.z[b]);
-    }
-    return s / static_cast<double>(m.num_faces());
-  }();
-  const kernels::Scene scene(view(m));
-  GenerateParams g;
-  std::vector<double> x(points), y(points, g.centre_y + 20.0), z(points, g.centre_z);
-  for (std::size_t i = 0; i < points; ++i) x[i] = g.centre_x - 0.5 * edge * static_cast<double>(points) + edge * static_cast<double>(i);
-  std::vector<kernels::SurfacePoint> hit(points);
-  scene.ray_hits(view(m), x, y, z, {0, 0, 1}, kernels::RaySense::forward, hit);
-  Polylines p;
-  p.begin_polyline();
-  for (std::size_t i = 0; i < points; ++i) p.add_point(x[i], y[i], hit[i].point[2] + offset);
-  return p;
-}
-
 }  // namespace
 
 // Resident model: mesh, corner table and spatial index built once (outside the timing).
@@ -83,7 +60,7 @@ static void BM_ModelUpdate(benchmark::State& state) {
   state.counters["valid"] = rep.output_valid ? 1 : 0;
   for (const auto& [stage, s] : rep.timings_s) state.counters[stage + "_ms"] = 1e3 * s;
 }
-BENCHMARK(BM_ModelUpdate)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK(BM_ModelUpdate)->Apply(bench::sizes)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 
 // The whole `lode update` work: read binary PLY, build the model, update, write binary PLY.
 static void BM_UpdateCommand(benchmark::State& state) {
@@ -157,7 +134,7 @@ BENCHMARK(BM_DeformSolve)
 // ROI in vertices, about a thousand, on either model).
 static void BM_FixedRoiUpdate(benchmark::State& state) {
   const Mesh& m = bench::orebody(static_cast<std::size_t>(state.range(0)));
-  const Polylines line = fixed_roi_line(m, 60, 3.0);
+  const Polylines line = bench::fixed_roi_line(m, 60, 3.0);
   UpdateReport rep;
   std::optional<Model> model;
   for (auto _ : state) {
@@ -171,4 +148,4 @@ static void BM_FixedRoiUpdate(benchmark::State& state) {
   state.counters["valid"] = rep.output_valid ? 1 : 0;
   for (const auto& [stage, s] : rep.timings_s) state.counters[stage + "_ms"] = 1e3 * s;
 }
-BENCHMARK(BM_FixedRoiUpdate)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
+BENCHMARK(BM_FixedRoiUpdate)->Apply(bench::sizes)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
