@@ -101,7 +101,10 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
   rep.sign_method =
       "generalized winding number (fast dipole tree), threshold 1/2; evaluated per voxel within 1.5 voxels of the input, "
       "once per connected region of farther voxels in each 8^3 leaf";
-  FieldSurface fs = level_set_surface(in, origin, rep.voxel, 3);
+  // A band of two voxels each side: the extraction needs one, the second keeps far voxels (whose
+  // sign is shared, see level_set_surface) in each leaf; three gave the same surface with half
+  // as many voxels again to fill.
+  FieldSurface fs = level_set_surface(in, origin, rep.voxel, 2);
   rep.active_voxels = fs.active_voxels;
   rep.inside_voxels = fs.inside_voxels;
   rep.winding_evaluations = fs.winding_evaluations;

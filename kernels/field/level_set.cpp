@@ -107,6 +107,7 @@ FieldSurface level_set_surface(const MeshView& m, const std::array<double, 3>& o
   openvdb::tree::LeafManager<openvdb::FloatTree> leaves(grid->tree());
   std::vector<std::size_t> inside(leaves.leafCount(), 0), active(leaves.leafCount(), 0), evaluated(leaves.leafCount(), 0);
   const float far = static_cast<float>(1.5 * voxel);
+  constexpr double kCoarseBeta = 1.25, kCoarseMargin = 0.3;
   using Leaf = openvdb::FloatTree::LeafNodeType;
   constexpr openvdb::Index kN = Leaf::SIZE, kDim = Leaf::DIM;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, leaves.leafCount(), 4), [&](const tbb::blocked_range<std::size_t>& r) {
@@ -118,7 +119,14 @@ FieldSurface level_set_surface(const MeshView& m, const std::array<double, 3>& o
     };
     auto wind = [&](const Leaf& leaf, openvdb::Index i) {
       const openvdb::Vec3d w = xform->indexToWorld(leaf.offsetToGlobalCoord(i));
-      return tree.winding({w.x(), w.y(), w.z()}) >= 0.5 ? uint8_t{2} : uint8_t{1};
+      // A coarse evaluation first (dipoles from 1.25 cluster radii, against 2 for the exact
+      // pass: far fewer faces summed exactly); only a value it leaves near the threshold is
+      // evaluated again at full accuracy. On a closed surface w is ~0 or ~1, so the second pass
+      // is for the truly ambiguous points of a defective input.
+      const std::array<double, 3> q{w.x(), w.y(), w.z()};
+      double wn = tree.winding(q, kCoarseBeta);
+      if (std::abs(wn - 0.5) < kCoarseMargin) wn = tree.winding(q);
+      return wn >= 0.5 ? uint8_t{2} : uint8_t{1};
     };
     for (std::size_t li = r.begin(); li < r.end(); ++li) {
       Leaf& leaf = leaves.leaf(li);
