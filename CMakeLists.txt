@@ -88,6 +88,8 @@ target_link_libraries(lode_engine PUBLIC lode_kernels
                       PRIVATE $<BUILD_INTERFACE:FastFloat::fast_float> $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 target_compile_options(lode_engine PRIVATE ${LODE_WARNINGS})
 set_target_properties(lode_engine PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# The 3D view's assets (viewer/page.html, view.js, three.js from viewer/node_modules when present).
+include(${PROJECT_SOURCE_DIR}/viewer/assets.cmake)
 
 # ---- the `lode` command ----
 file(GLOB LODE_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/engine/cli/*.cpp)

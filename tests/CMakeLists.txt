@@ -47,3 +47,10 @@ add_test(NAME consumer_package
                  "-DSANITIZE_FLAGS=${LODE_CONSUMER_FLAGS}"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(consumer_package PROPERTIES TIMEOUT 600)
+
+# ---- `lode view` in a browser: headless chromium through playwright-core (tests/browser) ----
+# Skipped, loudly, with exit 77 when node, /usr/bin/chromium or viewer/node_modules is missing.
+add_test(NAME view_browser_test
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/browser/run_view_browser_test.sh $<TARGET_FILE:lode>
+                 ${CMAKE_CURRENT_BINARY_DIR}/view_browser_work)
+set_tests_properties(view_browser_test PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "lode/control.hpp"
+#include "lode/view.hpp"
 
 #include <mutex>
 #include <string_view>
@@ -79,6 +80,15 @@ Command add_loft(CLI::App& root, Common& common);
 Command add_splice(CLI::App& root, Common& common);
 Command add_batch(CLI::App& root, Common& common);
 Command add_reconstruct(CLI::App& root, Common& common);
+Command add_view(CLI::App& root, Common& common);
+
+/// --view FILE of update, snap, clip and reconstruct (engine/cli/cmd_view.cpp). check_view_output
+/// runs first (InvalidInput, so exit 2 with nothing written, when the name is not .html or the
+/// build has no viewer); view_page builds the page before any output is written; the command
+/// then writes it with io::write_file_atomically after its other outputs.
+void add_view_option(CLI::App& app, std::string& view);
+void check_view_output(const std::string& view);
+std::string view_page(const ViewInput& input, const Common& common);
 
 /// A one-line progress bar on stderr for long stages, drawn only when stderr is a terminal
 /// (isatty) and the run is not --quiet. Give callback() to a pipeline as RunControl::progress;

@@ -35,7 +35,7 @@ Command add_reconstruct(CLI::App& root, Common& common) {
   auto* app = root.add_subcommand("reconstruct", "Rebuild a wireframe into a uniform mesh of facet side l_rec, keeping "
                                                  "its creases (Li et al. 2021, section 2.2)");
   struct Opts {
-    std::string mesh, out, report, features;
+    std::string mesh, out, report, features, view;
     ReconstructParams p;
   };
   auto o = std::make_shared<Opts>();
@@ -47,26 +47,35 @@ Command add_reconstruct(CLI::App& root, Common& common) {
   app->add_option("--relax", o->p.relax_iterations, "Remeshing iterations (relaxation, flips, projection)")->default_val(4);
   app->add_option("--out", o->out, "Output mesh")->required();
   app->add_option("--report", o->report, "Write the JSON report here");
+  add_view_option(*app, o->view);
   add_common_options(*app, common);
   return {app, [o, &common]() {
-            check_outputs({o->out, o->report}, {o->mesh, o->features});
+            check_outputs({o->out, o->report, o->view}, {o->mesh, o->features});
             (void)io::format_of(o->out);
+            check_view_output(o->view);
             const Mesh mesh = io::read_mesh(o->mesh);
             if (!o->features.empty()) o->p.features = io::read_polylines(o->features);
             o->p.control = common.control;
             check_memory(common, mesh.num_vertices(), mesh.num_faces(), "reconstruct");
             const ReconstructResult r = reconstruct(mesh, o->p);
             if (common.control.cancel && common.control.cancel->load()) throw Cancelled("reconstruct: interrupted");
-            io::write_mesh(r.mesh, o->out);
-            if (!o->report.empty()) {
-              Json j;
-              j["command"] = "reconstruct";
-              j["mesh"] = o->mesh;
-              j["out"] = o->out;
-              j["edge"] = o->p.edge;
-              j.update(reconstruct_report_json(r.report));
-              write_report(o->report, j);
+            Json j;
+            j["command"] = "reconstruct";
+            j["mesh"] = o->mesh;
+            j["out"] = o->out;
+            j["edge"] = o->p.edge;
+            j.update(reconstruct_report_json(r.report));
+            std::string page;
+            if (!o->view.empty()) {
+              ViewInput v{&r.mesh, &mesh, {}, nullptr, j.dump(),
+                          std::filesystem::path(o->mesh).filename().string() + " -> " +
+                              std::filesystem::path(o->out).filename().string()};
+              if (!o->features.empty()) v.lines.push_back({std::filesystem::path(o->features).filename().string(), &o->p.features});
+              page = view_page(v, common);
             }
+            io::write_mesh(r.mesh, o->out);
+            if (!o->report.empty()) write_report(o->report, j);
+            if (!o->view.empty()) io::write_file_atomically(o->view, page);
             std::ostringstream s;
             s.precision(6);
             s << o->out << ": " << r.report.output_faces << " faces, edge " << r.report.edge_mean << " (min angle "

@@ -8,6 +8,12 @@
 
 namespace lode::cli {
 
+namespace {
+
+std::string name_of(const std::string& path) { return std::filesystem::path(path).filename().string(); }
+
+}  // namespace
+
 Json snap_report_json(const SnapReport& r) {
   Json j;
   j["input"] = {{"faces", r.input_faces}};
@@ -35,7 +41,7 @@ Command add_snap(CLI::App& root, Common& common) {
   auto* app = root.add_subcommand("snap", "Snap a mesh exactly to constraint points, lines and boundaries, and clip at "
                                           "the boundaries (Zhong et al. 2022)");
   struct Opts {
-    std::string mesh, points, lines, boundary, out, report;
+    std::string mesh, points, lines, boundary, out, report, view;
     SnapParams p;
     bool no_clip = false;
   };
@@ -51,10 +57,12 @@ Command add_snap(CLI::App& root, Common& common) {
   app->add_flag("--no-clip", o->no_clip, "Snap the boundaries but do not clip at them");
   app->add_option("--out", o->out, "Output mesh")->required();
   app->add_option("--report", o->report, "Write the JSON report here");
+  add_view_option(*app, o->view);
   add_common_options(*app, common);
   return {app, [o, &common]() {
-            check_outputs({o->out, o->report}, {o->mesh, o->points, o->lines, o->boundary});
+            check_outputs({o->out, o->report, o->view}, {o->mesh, o->points, o->lines, o->boundary});
             (void)io::format_of(o->out);
+            check_view_output(o->view);
             o->p.clip = !o->no_clip;
             const Mesh mesh = io::read_mesh(o->mesh);
             SnapInput in;
@@ -65,15 +73,22 @@ Command add_snap(CLI::App& root, Common& common) {
             check_memory(common, mesh.num_vertices(), mesh.num_faces(), "snap");
             const SnapResult r = snap(mesh, in, o->p);
             if (common.control.cancel && common.control.cancel->load()) throw Cancelled("snap: interrupted");
-            io::write_mesh(r.mesh, o->out);
-            if (!o->report.empty()) {
-              Json j;
-              j["command"] = "snap";
-              j["mesh"] = o->mesh;
-              j["out"] = o->out;
-              j.update(snap_report_json(r.report));
-              write_report(o->report, j);
+            Json j;
+            j["command"] = "snap";
+            j["mesh"] = o->mesh;
+            j["out"] = o->out;
+            j.update(snap_report_json(r.report));
+            std::string page;
+            if (!o->view.empty()) {
+              ViewInput v{&r.mesh, &mesh, {}, o->points.empty() ? nullptr : &in.points, j.dump(),
+                          name_of(o->mesh) + " -> " + name_of(o->out)};
+              if (!o->lines.empty()) v.lines.push_back({name_of(o->lines), &in.lines});
+              if (!o->boundary.empty()) v.lines.push_back({name_of(o->boundary), &in.boundaries});
+              page = view_page(v, common);
             }
+            io::write_mesh(r.mesh, o->out);
+            if (!o->report.empty()) write_report(o->report, j);
+            if (!o->view.empty()) io::write_file_atomically(o->view, page);
             const SnapReport& s = r.report;
             std::ostringstream t;
             t << o->out << ": snapped " << s.points_snapped << "/" << s.points << " points, " << s.lines_snapped << "/"
@@ -89,7 +104,7 @@ Command add_snap(CLI::App& root, Common& common) {
 Command add_clip(CLI::App& root, Common& common) {
   auto* app = root.add_subcommand("clip", "Snap boundary polylines into a mesh and keep one side of them");
   struct Opts {
-    std::string mesh, boundary, out, report;
+    std::string mesh, boundary, out, report, view;
     SnapParams p;
   };
   auto o = std::make_shared<Opts>();
@@ -100,10 +115,12 @@ Command add_clip(CLI::App& root, Common& common) {
   app->add_flag("--keep-left", o->p.keep_left, "Keep the left side of each boundary (default: the right)");
   app->add_option("--out", o->out, "Output mesh")->required();
   app->add_option("--report", o->report, "Write the JSON report here");
+  add_view_option(*app, o->view);
   add_common_options(*app, common);
   return {app, [o, &common]() {
-            check_outputs({o->out, o->report}, {o->mesh, o->boundary});
+            check_outputs({o->out, o->report, o->view}, {o->mesh, o->boundary});
             (void)io::format_of(o->out);
+            check_view_output(o->view);
             const Mesh mesh = io::read_mesh(o->mesh);
             SnapInput in;
             in.boundaries = io::read_polylines(o->boundary);
@@ -115,15 +132,19 @@ Command add_clip(CLI::App& root, Common& common) {
               throw ConstraintError("clip: boundary " + std::to_string(r.report.boundaries_left.front()) +
                                     " lies farther than the tolerance " + std::to_string(r.report.tolerance) +
                                     " from the mesh; nothing was clipped or written");
+            Json j;
+            j["command"] = "clip";
+            j["mesh"] = o->mesh;
+            j["out"] = o->out;
+            j.update(snap_report_json(r.report));
+            std::string page;
+            if (!o->view.empty())
+              page = view_page({&r.mesh, &mesh, {{name_of(o->boundary), &in.boundaries}}, nullptr, j.dump(),
+                                name_of(o->mesh) + " -> " + name_of(o->out)},
+                               common);
             io::write_mesh(r.mesh, o->out);
-            if (!o->report.empty()) {
-              Json j;
-              j["command"] = "clip";
-              j["mesh"] = o->mesh;
-              j["out"] = o->out;
-              j.update(snap_report_json(r.report));
-              write_report(o->report, j);
-            }
+            if (!o->report.empty()) write_report(o->report, j);
+            if (!o->view.empty()) io::write_file_atomically(o->view, page);
             say(common, o->out + ": removed " + std::to_string(r.report.faces_clipped) + " faces, " +
                             std::to_string(r.report.faces_after_clip) + " kept");
             return kExitOk;

@@ -86,7 +86,7 @@ Command add_update(CLI::App& root, Common& common) {
   auto* app = root.add_subcommand("update", "Update an orebody mesh locally so it passes exactly through new control "
                                             "polylines (Li et al. 2021)");
   struct Opts {
-    std::string mesh, lines, out, report, direction, energy = "laplacian", weights = "cotangent";
+    std::string mesh, lines, out, report, view, direction, energy = "laplacian", weights = "cotangent";
     UpdateParams p;
     double reconstruct_edge = 0;
   };
@@ -95,6 +95,7 @@ Command add_update(CLI::App& root, Common& common) {
   app->add_option("--lines", o->lines, "Control polylines (.csv id,x,y,z or .obj l records)")->required();
   app->add_option("--out", o->out, "Output mesh; format from its extension")->required();
   app->add_option("--report", o->report, "Write the JSON report here");
+  add_view_option(*app, o->view);
   app->add_option("--sample", o->p.sample_interval, "Sample interval d_sam in model units (0: mean edge length)")
       ->default_val(0.0);
   app->add_option("--simplify-tolerance", o->p.simplify_tolerance,
@@ -134,8 +135,9 @@ Command add_update(CLI::App& root, Common& common) {
       ->default_val(6);
   add_common_options(*app, common);
   return {app, [o, &common]() {
-            check_outputs({o->out, o->report}, {o->mesh, o->lines});
+            check_outputs({o->out, o->report, o->view}, {o->mesh, o->lines});
             (void)io::format_of(o->out);
+            check_view_output(o->view);
             if (!o->direction.empty()) o->p.direction = parse_vector(o->direction, "--direction");
             o->p.energy = o->energy == "bilaplacian" ? Energy::bilaplacian : Energy::laplacian;
             o->p.weights = o->weights == "uniform" ? Weights::uniform : Weights::cotangent;
@@ -153,17 +155,27 @@ Command add_update(CLI::App& root, Common& common) {
                               std::to_string(rr.report.hausdorff));
               mesh = std::move(rr.mesh);
             }
+            Mesh input;  // the ghost of the view: the mesh as read (or as reconstructed)
+            if (!o->view.empty()) input = mesh;
             UpdateResult r = update(std::move(mesh), lines, o->p);
             if (common.control.cancel && common.control.cancel->load()) throw Cancelled("update: interrupted");
+            Json j;
+            j["command"] = "update";
+            j["mesh"] = o->mesh;
+            j["lines"] = o->lines;
+            j["out"] = o->out;
+            j.update(update_report_json(r.report));
+            std::string page;
+            if (!o->view.empty())
+              page = view_page({&r.mesh, &input, {{std::filesystem::path(o->lines).filename().string(), &lines}}, nullptr,
+                                j.dump(), std::filesystem::path(o->mesh).filename().string() + " -> " +
+                                              std::filesystem::path(o->out).filename().string()},
+                               common);
             io::write_mesh(r.mesh, o->out);
-            if (!o->report.empty()) {
-              Json j;
-              j["command"] = "update";
-              j["mesh"] = o->mesh;
-              j["lines"] = o->lines;
-              j["out"] = o->out;
-              j.update(update_report_json(r.report));
-              write_report(o->report, j);
+            if (!o->report.empty()) write_report(o->report, j);
+            if (!o->view.empty()) {
+              io::write_file_atomically(o->view, page);
+              say(common, "view: " + o->view);
             }
             say(common, o->out + ": " + update_summary(r.report));
             if (!o->report.empty()) say(common, "report: " + o->report);

@@ -1,0 +1,43 @@
+// Signed distance from points to a triangle surface: the closest point comes from the Embree
+// scene (Scene::closest_points, recomputed in double), the sign from the angle-weighted
+// pseudo-normal of the feature that point lies on (Baerentzen & Aanaes, "Signed distance
+// computation using the angle weighted pseudonormal", IEEE TVCG 11(3), 2005): the face normal
+// inside a face, the sum of the two unit face normals on a manifold edge, the angle-weighted
+// sum of the incident unit face normals at a vertex. With those normals the sign is right for
+// every point of a closed, consistently oriented surface, also where the closest point is on an
+// edge or a vertex, which a plain face-normal test gets wrong on convex and concave creases.
+//
+// Positive is on the side the faces face (outside, for a surface counter-clockwise seen from
+// outside). A point on the surface gets exactly 0.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "kernels/core/mesh_view.hpp"
+#include "kernels/geometry/vec3.hpp"
+#include "kernels/spatial/scene.hpp"
+#include "kernels/topology/corner_table.hpp"
+
+namespace lode::kernels {
+
+/// The normals the sign test needs, built once per surface.
+struct PseudoNormals {
+  std::vector<Vec3d> face;    ///< unit normal per face (zero for degenerate faces)
+  std::vector<Vec3d> vertex;  ///< angle-weighted sum of incident unit face normals (not normalised)
+  std::vector<uint32_t> opp;  ///< the corner table's opp: the face across each edge
+};
+
+/// Pseudo-normals of `mesh` (orient it consistently first, kernels::orient_consistently, when
+/// its faces may be in mixed order: across a flipped edge the face normal alone decides).
+/// Deterministic: per-vertex sums run over each vertex's corners in increasing order.
+PseudoNormals build_pseudo_normals(const MeshView& mesh, const CornerTable& ct, const VertexCorners& vc);
+
+/// Signed distance of each query point (x[i], y[i], z[i]) to the surface -> out[i].
+/// Preconditions: `scene` was built from `mesh`, `normals` from `mesh`, out.size() == x.size().
+void signed_distances(const MeshView& mesh, const Scene& scene, const PseudoNormals& normals,
+                      std::span<const double> x, std::span<const double> y, std::span<const double> z,
+                      std::span<double> out);
+
+}  // namespace lode::kernels
