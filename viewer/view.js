@@ -63,6 +63,10 @@ function fmt(x) {
   return x.toLocaleString('en-US', { maximumSignificantDigits: 6 });
 }
 
+function fmt3(x) {
+  return x.toLocaleString('en-US', { maximumSignificantDigits: 3 });
+}
+
 function hashParams() {
   const out = {};
   for (const part of location.hash.replace(/^#/, '').split('&')) {
@@ -103,7 +107,7 @@ function reportPanel(meta) {
     const ov = r.output_valid;
     if (ov && typeof ov === 'object') add('output valid', ov.valid !== undefined ? ov.valid : (ov.closed && ov.manifold));
     const t = r.timings_s;
-    if (t && typeof t === 'object') for (const [k, v] of Object.entries(t)) add('time ' + k, v, 's');
+    if (t && typeof t === 'object' && typeof t.total === 'number') rows.push(['time', fmt3(t.total) + ' s']);
   }
   const d = meta.displacement;
   if (d) {
@@ -112,7 +116,7 @@ function reportPanel(meta) {
     add('view: vertices moved', d.moved);
   }
   add('view: faces drawn', meta.mesh.faces);
-  if (meta.ghost) add('view: ghost faces', meta.ghost.shared_faces + meta.ghost.faces + (meta.ghost.decimated ? ' (changed part decimated)' : ''));
+  if (meta.ghost) rows.push(['view: ghost faces', fmt(meta.ghost.shared_faces + meta.ghost.faces) + (meta.ghost.decimated ? ' (changed part simplified)' : '')]);
   const table = document.createElement('table');
   for (const [k, v] of rows) {
     const tr = table.insertRow();
@@ -337,7 +341,8 @@ async function main() {
       sw.style.background = '#' + l.colour.toString(16).padStart(6, '0');
       label.appendChild(sw);
     }
-    label.appendChild(document.createTextNode(' ' + l.label));
+    label.appendChild(document.createTextNode(' ' + (l.label.length > 48 ? l.label.slice(0, 46) + '\u2026' : l.label)));
+    label.title = l.label;
     list.appendChild(label);
     if (name === 'ghost') {
       const wl = document.createElement('label');

@@ -75,16 +75,20 @@ async function open(browser, file, hash) {
 
 // The canvas right after a render, read with WebGL's own readPixels (rows bottom-up).
 async function pixels(page) {
-  return page.evaluate(() => {
+  const img = await page.evaluate(() => {
     const p = window.lode.readPixels();
-    return { width: p.width, height: p.height, data: Array.from(p.data) };
+    let s = '';
+    for (let i = 0; i < p.data.length; i += 0x8000) s += String.fromCharCode.apply(null, p.data.subarray(i, i + 0x8000));
+    return { width: p.width, height: p.height, data: btoa(s) };
   });
+  img.data = Buffer.from(img.data, 'base64');
+  return img;
 }
 
 function at(img, x, y) {
   const xi = Math.round(x), yi = img.height - 1 - Math.round(y);
   const o = 4 * (yi * img.width + xi);
-  return img.data.slice(o, o + 3);
+  return [img.data[o], img.data[o + 1], img.data[o + 2]];
 }
 
 // The median colour of a 5x5 block around (x, y), channel by channel.
