@@ -5,7 +5,9 @@
 # The generated view_assets.cpp pulls the files in with .incbin and names their SHA-256, so a
 # changed asset changes the source (ccache and Ninja both see it).
 set(LODE_VIEWER_DIR ${PROJECT_SOURCE_DIR}/viewer)
-set(LODE_THREE_DIR ${LODE_VIEWER_DIR}/node_modules/three)
+set(LODE_VIEWER_THREE_DIR ${LODE_VIEWER_DIR}/node_modules/three CACHE PATH
+    "three.js package to build into lode view (a missing folder builds lode without its viewer)")
+set(LODE_THREE_DIR ${LODE_VIEWER_THREE_DIR})
 # Configure again by itself when `npm ci` adds (or removes) three.js after a configure.
 file(GLOB _lode_three_present CONFIGURE_DEPENDS ${LODE_THREE_DIR}/package.json)
 set(LODE_VIEW_ASSET_FILES ${LODE_VIEWER_DIR}/page.html ${LODE_VIEWER_DIR}/view.js)
@@ -23,7 +25,7 @@ endif()
 set(LODE_VIEW_ASSETS_CPP ${PROJECT_BINARY_DIR}/generated/view_assets.cpp)
 add_custom_command(
   OUTPUT ${LODE_VIEW_ASSETS_CPP}
-  COMMAND ${CMAKE_COMMAND} -DVIEWER_DIR=${LODE_VIEWER_DIR} -DWITH_THREE=${LODE_VIEW_WITH_THREE}
+  COMMAND ${CMAKE_COMMAND} -DVIEWER_DIR=${LODE_VIEWER_DIR} -DTHREE_DIR=${LODE_THREE_DIR} -DWITH_THREE=${LODE_VIEW_WITH_THREE}
           -DOUT=${LODE_VIEW_ASSETS_CPP} -P ${LODE_VIEWER_DIR}/gen_assets.cmake
   DEPENDS ${LODE_VIEW_ASSET_FILES} ${LODE_VIEWER_DIR}/gen_assets.cmake
   COMMENT "Embedding the viewer assets"

@@ -1,6 +1,6 @@
-# cmake -DVIEWER_DIR=... -DWITH_THREE=ON|OFF -DOUT=.../view_assets.cpp -P gen_assets.cmake
+# cmake -DVIEWER_DIR=... -DTHREE_DIR=... -DWITH_THREE=ON|OFF -DOUT=.../view_assets.cpp -P gen_assets.cmake
 # Writes the translation unit that embeds the viewer's files (see assets.cmake).
-set(three ${VIEWER_DIR}/node_modules/three)
+set(three ${THREE_DIR})
 set(names page_html view_js)
 set(files ${VIEWER_DIR}/page.html ${VIEWER_DIR}/view.js)
 set(version "")
