@@ -80,6 +80,7 @@ Command add_loft(CLI::App& root, Common& common);
 Command add_splice(CLI::App& root, Common& common);
 Command add_batch(CLI::App& root, Common& common);
 Command add_reconstruct(CLI::App& root, Common& common);
+Command add_model(CLI::App& root, Common& common);
 Command add_view(CLI::App& root, Common& common);
 
 /// --view FILE of update, snap, clip and reconstruct (engine/cli/cmd_view.cpp). check_view_output

@@ -39,7 +39,8 @@ int main(int argc, char** argv) {
                                    add_simplify(app, common), add_repair(app, common),
                                    add_snap(app, common), add_clip(app, common), add_loft(app, common),
                                    add_splice(app, common), add_batch(app, common),
-                                   add_reconstruct(app, common), add_view(app, common)};
+                                   add_reconstruct(app, common), add_view(app, common),
+                                   add_model(app, common)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -123,6 +123,7 @@ SnapResult snap(const Mesh& mesh, const SnapInput& in, const SnapParams& params)
   UpdateParams up;
   up.rings = params.rings;
   up.max_distance = rep.tolerance;
+  up.snap_fraction = params.snap_fraction;
   up.control = params.control;
   ApplyOptions opts;
   opts.skip_far = true;

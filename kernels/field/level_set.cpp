@@ -189,25 +189,35 @@ FieldSurface implicit_surface(const FieldBatch& field, std::span<const std::arra
   grid->setTransform(xform);
   auto acc = grid->getAccessor();
   // Front: voxels to evaluate. Start around the seeds; every evaluated voxel whose value is
-  // within the band adds its unevaluated neighbours, so the band follows the zero crossing.
+  // within the band adds its unevaluated 6-neighbours, so the band follows the zero crossing.
+  // The field need not be a distance: where it is steep, the sign can flip between two
+  // neighbours both outside the band. Both ends of every such crossing then add their whole
+  // 26-neighbourhood, so each cell the extraction builds around a sign change has all eight
+  // corners evaluated (never a flood-filled guess, which would open holes in the surface).
   std::vector<openvdb::Coord> front;
   openvdb::BoolGrid::Ptr seen = openvdb::BoolGrid::create(false);
   auto seen_acc = seen->getAccessor();
+  auto queue = [&](const openvdb::Coord& n, std::vector<openvdb::Coord>& to) {
+    if (!seen_acc.getValue(n)) seen_acc.setValue(n, true), to.push_back(n);
+  };
   for (const auto& s : seeds) {
     const openvdb::Coord c = xform->worldToIndexCellCentered(openvdb::Vec3d(s[0], s[1], s[2]));
     for (int dx = -half_width; dx <= half_width; ++dx)
       for (int dy = -half_width; dy <= half_width; ++dy)
-        for (int dz = -half_width; dz <= half_width; ++dz) {
-          const openvdb::Coord n = c.offsetBy(dx, dy, dz);
-          if (!seen_acc.getValue(n)) seen_acc.setValue(n, true), front.push_back(n);
-        }
+        for (int dz = -half_width; dz <= half_width; ++dz) queue(c.offsetBy(dx, dy, dz), front);
   }
   const double band = voxel * (half_width + 0.5);
   std::size_t evaluated = 0;
   std::vector<double> xs, ys, zs, vals;
-  while (!front.empty() && evaluated < max_voxels) {
+  std::vector<float> stored;
+  std::vector<openvdb::Coord> next;
+  while (!front.empty()) {
+    if (evaluated >= max_voxels) {
+      out.complete = false;
+      break;
+    }
     const std::size_t n = front.size();
-    xs.resize(n), ys.resize(n), zs.resize(n), vals.resize(n);
+    xs.resize(n), ys.resize(n), zs.resize(n), vals.resize(n), stored.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
       const openvdb::Vec3d w = xform->indexToWorld(front[i]);
       xs[i] = w.x(), ys[i] = w.y(), zs[i] = w.z();
@@ -219,19 +229,42 @@ FieldSurface implicit_surface(const FieldBatch& field, std::span<const std::arra
             std::span(vals).subspan(b, len));
     });
     evaluated += n;
-    std::vector<openvdb::Coord> next;
     for (std::size_t i = 0; i < n; ++i) {
-      const float v = std::isfinite(vals[i]) ? static_cast<float>(std::clamp(vals[i], -static_cast<double>(background),
-                                                                             static_cast<double>(background)))
-                                             : background;
-      acc.setValue(front[i], v);
-      if (std::fabs(vals[i]) > band) continue;
+      stored[i] = std::isfinite(vals[i]) ? static_cast<float>(std::clamp(vals[i], -static_cast<double>(background),
+                                                                         static_cast<double>(background)))
+                                         : background;
+      acc.setValue(front[i], stored[i]);
+    }
+    next.clear();
+    auto add26 = [&](const openvdb::Coord& c) {
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dz = -1; dz <= 1; ++dz)
+            if (dx != 0 || dy != 0 || dz != 0) queue(c.offsetBy(dx, dy, dz), next);
+    };
+    for (std::size_t i = 0; i < n; ++i) {
+      const bool inside = stored[i] < 0;
+      bool crossing = false;
       for (int axis = 0; axis < 3; ++axis)
         for (int sgn : {-1, 1}) {
           openvdb::Coord nb = front[i];
           nb[axis] += sgn;
-          if (!seen_acc.getValue(nb)) seen_acc.setValue(nb, true), next.push_back(nb);
+          float v;
+          if (acc.probeValue(nb, v) && (v < 0) != inside) {
+            crossing = true;
+            if (std::fabs(v) > band) add26(nb);  // the far end of a steep crossing
+          }
         }
+      if (crossing) {
+        add26(front[i]);
+      } else if (std::fabs(vals[i]) <= band) {
+        for (int axis = 0; axis < 3; ++axis)
+          for (int sgn : {-1, 1}) {
+            openvdb::Coord nb = front[i];
+            nb[axis] += sgn;
+            queue(nb, next);
+          }
+      }
     }
     front.swap(next);
   }

@@ -28,6 +28,7 @@ struct FieldSurface {
   std::vector<uint32_t> tri;
   std::size_t active_voxels = 0, inside_voxels = 0;
   std::size_t winding_evaluations = 0;  ///< level_set_surface: voxels whose sign took a winding number
+  bool complete = true;  ///< implicit_surface: false when max_voxels stopped the band before it closed
   double distance_s = 0, sign_s = 0, extract_s = 0;
 };
 

@@ -41,6 +41,11 @@ struct SnapParams {
   /// Leave out (and list) lines whose projective polylines cannot be laid one-to-one instead
   /// of failing the whole snap (reconstruction uses this for its many small feature lines).
   bool drop_conflicting = false;
+  /// Fraction of the local edge length within which a projected constraint point snaps to an
+  /// existing vertex instead of splitting (UpdateParams::snap_fraction). Data with points much
+  /// closer together than an edge (real section loops, 5 mm apart near their crossings) needs
+  /// it small, or two of them land on one vertex and conflict.
+  double snap_fraction = 0.15;
   RunControl control;
 };
 

@@ -1,0 +1,108 @@
+// `lode model --points P [--lines L] [--boundary B] --cell S --out O [--report R]`: an orebody
+// from its constraint data (Zhong et al. 2022, section 3.1, then snapped as in 3.3-3.5).
+#include <sstream>
+
+#include "engine/cli/cli.hpp"
+#include "lode/error.hpp"
+#include "lode/io.hpp"
+#include "lode/model.hpp"
+
+namespace lode::cli {
+
+Json model_report_json(const ImplicitModelReport& r) {
+  Json j;
+  j["input"] = {{"points", r.points},
+                {"points_with_normals", r.points_with_normals},
+                {"lines", r.lines},
+                {"duplicate_lines_removed", r.duplicate_lines},
+                {"repeated_points_removed", r.repeated_points_removed},
+                {"loops", r.loops},
+                {"hole_loops", r.hole_loops},
+                {"open_lines", r.open_lines},
+                {"boundaries", r.boundaries}};
+  j["cell"] = r.cell;
+  j["offset"] = r.offset;
+  j["constraints"] = {{"on_surface", r.constraints_on_surface}, {"off_surface", r.constraints_off_surface},
+                      {"merged", r.constraints_merged}};
+  j["partition_of_unity"] = {{"patches", r.patches},          {"octree_leaves", r.octree_leaves},
+                             {"grown", r.grown_patches},      {"strided", r.strided_patches},
+                             {"largest", r.largest_patch},    {"mean_centres", r.mean_patch}};
+  j["band_voxels"] = r.band_voxels;
+  j["band_complete"] = r.band_complete;
+  j["isosurface"] = {{"vertices", r.isosurface_vertices}, {"faces", r.isosurface_faces}};
+  if (r.snapped)
+    j["snap"] = {{"tolerance", r.snap_tolerance}, {"point_snap_ratio", r.point_snap_ratio},
+                 {"line_snap_ratio", r.line_snap_ratio}, {"max_gap", r.max_gap},
+                 {"max_gap_left", r.max_gap_left}, {"points_left", r.points_left},
+                 {"lines_left", r.lines_left}, {"boundaries_left", r.boundaries_left},
+                 {"faces_clipped", r.faces_clipped}};
+  j["output"] = {{"vertices", r.output_vertices}, {"faces", r.output_faces}, {"volume", r.volume}, {"area", r.area}};
+  j["output_valid"] = {{"closed", r.closed}, {"manifold", r.manifold}, {"self_intersecting_pairs", r.self_intersecting_pairs}};
+  j["timings_s"] = timings_json(r.timings_s);
+  return j;
+}
+
+Command add_model(CLI::App& root, Common& common) {
+  auto* app = root.add_subcommand("model", "Build an orebody from constraint points, section loops and boundaries by "
+                                           "RBF interpolation (partition of unity), then snap it to them (Zhong et al. 2022)");
+  struct Opts {
+    std::string points, lines, boundary, out, report;
+    ImplicitModelParams p;
+    bool no_snap = false;
+  };
+  auto o = std::make_shared<Opts>();
+  app->add_option("--points", o->points, "Constraint points (.csv x,y,z[,nx,ny,nz] with outward normals, or .obj v)");
+  app->add_option("--lines", o->lines, "Constraint polylines (closed section loops get in-plane normals from their shape)");
+  app->add_option("--boundary", o->boundary, "Boundary constraint polylines (snapped, then the model is clipped at them)");
+  app->add_option("--cell", o->p.cell, "Voxel side of the band, model units")->required()->check(CLI::PositiveNumber);
+  app->add_option("--offset", o->p.offset, "Off-surface constraint offset along normals, model units (negative: one cell)")
+      ->default_val(-1.0);
+  app->add_option("--tolerance", o->p.snap_tolerance, "Snap tolerance d_max, model units (negative: two cells)")->default_val(-1.0);
+  app->add_option("--band", o->p.band_half_width, "Band half width, voxels")->default_val(2);
+  app->add_option("--leaf-points", o->p.leaf_points, "Partition of unity: octree leaf capacity (centres)")->default_val(40);
+  app->add_flag("--no-snap", o->no_snap, "Leave the iso-surface unsnapped");
+  app->add_flag("--keep-left", o->p.keep_left, "Keep the left side of each boundary (default: the right)");
+  app->add_option("--out", o->out, "Output mesh")->required();
+  app->add_option("--report", o->report, "Write the JSON report here");
+  add_common_options(*app, common);
+  return {app, [o, &common]() {
+            if (o->points.empty() && o->lines.empty())
+              throw InvalidInput("model: give --points or --lines (the data to interpolate)");
+            check_outputs({o->out, o->report}, {o->points, o->lines, o->boundary});
+            (void)io::format_of(o->out);
+            ImplicitModelInput in;
+            if (!o->points.empty()) in.points = io::read_points(o->points);
+            if (!o->lines.empty()) in.lines = io::read_polylines(o->lines);
+            if (!o->boundary.empty()) in.boundaries = io::read_polylines(o->boundary);
+            o->p.snap = !o->no_snap;
+            o->p.control = common.control;
+            const ImplicitModelResult r = implicit_model(in, o->p);
+            if (common.control.cancel && common.control.cancel->load()) throw Cancelled("model: interrupted");
+            io::write_mesh(r.mesh, o->out);
+            if (!o->report.empty()) {
+              Json j;
+              j["command"] = "model";
+              j["points"] = o->points;
+              j["lines"] = o->lines;
+              j["boundary"] = o->boundary;
+              j["out"] = o->out;
+              j.update(model_report_json(r.report));
+              write_report(o->report, j);
+            }
+            const ImplicitModelReport& s = r.report;
+            const bool valid = s.closed && s.manifold && s.self_intersecting_pairs == 0;
+            const bool all = s.points_left.empty() && s.lines_left.empty() && s.boundaries_left.empty();
+            std::ostringstream t;
+            t.precision(6);
+            t << o->out << ": " << s.output_faces << " faces from " << s.constraints_on_surface << " + "
+              << s.constraints_off_surface << " constraints (" << s.patches << " patches, " << s.band_voxels
+              << " band voxels)";
+            if (s.snapped)
+              t << "; snap ratio points " << s.point_snap_ratio << ", lines " << s.line_snap_ratio << ", max gap " << s.max_gap;
+            t << "; " << (valid ? "closed manifold, no self-intersections" : "HAS DEFECTS");
+            say(common, t.str());
+            return valid && all ? kExitOk : kExitDefects;
+          }};
+}
+
+}  // namespace lode::cli
