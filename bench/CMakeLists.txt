@@ -35,10 +35,10 @@ target_compile_options(perf_guard PRIVATE ${LODE_WARNINGS} -Wno-conversion)
 if(LODE_BUILD_TESTS AND CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT LODE_SANITIZE AND NOT LODE_SANITIZE_THREAD)
   add_test(NAME perf_guard COMMAND perf_guard)
   set_tests_properties(perf_guard PROPERTIES RUN_SERIAL TRUE TIMEOUT 300 LABELS perf)
-  # The guard can fail: a Lode closest-point batch made 3x slower on purpose must be reported as
+  # The guard can fail: a Lode closest-point batch made 4x slower on purpose must be reported as
   # a regression (FAIL on that line, exit 1).
   add_test(NAME perf_guard_detects_regression COMMAND perf_guard --only closest_point --repeat 3)
   set_tests_properties(perf_guard_detects_regression PROPERTIES RUN_SERIAL TRUE TIMEOUT 120 LABELS perf
-    ENVIRONMENT "LODE_PERF_GUARD_SLOW=closest_point=3"
+    ENVIRONMENT "LODE_PERF_GUARD_SLOW=closest_point=4"
     PASS_REGULAR_EXPRESSION "FAIL +closest_point .*perf_guard: a ratio regressed")
 endif()

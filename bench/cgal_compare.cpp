@@ -4,11 +4,13 @@
 //
 //   closest point   Lode's Scene::closest_points batch (Embree, answers refined in double) vs
 //                   CGAL AABB_tree over the faces with accelerate_distance_queries, one thread each;
-//   deformation     Lode's deform_roi (Laplacian, cotangent weights, Eigen SimplicialLDLT) vs CGAL
-//                   Surface_mesh_deformation (its default SPOKES_AND_RIMS, cotangent weights, Eigen
-//                   SparseLU) on the same ROI, control vertices and targets: its first iteration
-//                   (iterations = 1, rotations still identity: the Laplacian solution) and ARAP
-//                   (its defaults: 5 iterations, tolerance 1e-4), with the distance between results;
+//   deformation     Lode's deform_roi (Laplacian, cotangent weights clamped to [0.01, 100], Eigen
+//                   SimplicialLDLT) vs CGAL Surface_mesh_deformation (its default SPOKES_AND_RIMS,
+//                   raw cotangent weights, Eigen SparseLU) on the same ROI, control vertices and
+//                   targets: its first iteration (iterations = 1, rotations still identity: the
+//                   Laplacian solution) and ARAP (its defaults: 5 iterations, tolerance 1e-4), with
+//                   the distance between results (the weights differ where a cotangent is negative
+//                   or huge, so the Laplacian results differ by a few percent of the lift);
 //   clipping        Lode's snap + clip at the plane's section line (the line lies on the mesh, so
 //                   snapping only embeds it) vs PMP::clip by the same plane (corefinement);
 //   self-intersect. Lode's exact self_intersections vs PMP::does_self_intersect and
@@ -244,7 +246,13 @@ int main(int argc, char** argv) try {
     double lode_1 = 0, lode_n = 0;
     {
       tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
-      lode_1 = best_of(opt.repeat, [&] { st1 = lode::kernels::deform_roi(mv, ct, dc.roi, target, dc.ux, dc.uy, dc.uz, u, dp); });
+      // The stage times printed are those of the best run.
+      lode_1 = std::numeric_limits<double>::infinity();
+      for (int r = 0; r < opt.repeat; ++r) {
+        lode::kernels::DeformStats st;
+        const double t = seconds([&] { st = lode::kernels::deform_roi(mv, ct, dc.roi, target, dc.ux, dc.uy, dc.uz, u, dp); });
+        if (t < lode_1) lode_1 = t, st1 = st;
+      }
     }
     lode_n = best_of(opt.repeat, [&] { stn = lode::kernels::deform_roi(mv, ct, dc.roi, target, dc.ux, dc.uy, dc.uz, u, dp); });
 

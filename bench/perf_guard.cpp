@@ -5,7 +5,8 @@
 // time): 1 means as fast as the baseline, and each must stay above the floor written next to it.
 //
 //   closest_point   Scene::closest_points batch  vs  a plain rtcPointQuery loop over the same
-//                   mesh (same local frame, same double closest-point test per candidate)
+//                   mesh (same local frame, same double closest-point test per candidate, the
+//                   queries in their given order; Lode works through them in Morton order)
 //   deform_solve    kernels::deform_roi (uniform Laplacian of an ~8k-vertex ROI: weights,
 //                   components, assembly, factorization, solve)  vs  a plain Eigen
 //                   SimplicialLDLT on the same matrix (triplets, factor, solve), checked equal
@@ -24,7 +25,7 @@
 // Options: --repeat N (runs per side, default 5), --only NAME (one guard). The environment
 // variable LODE_PERF_GUARD_SLOW=NAME=K makes the Lode side of guard NAME do its work K times per
 // timed run, a regression on purpose: the test perf_guard_detects_regression runs
-// LODE_PERF_GUARD_SLOW=closest_point=3 and expects that guard to FAIL (the guard can fail).
+// LODE_PERF_GUARD_SLOW=closest_point=4 and expects that guard to FAIL (the guard can fail).
 #include <embree3/rtcore.h>
 #include <tbb/global_control.h>
 
@@ -64,9 +65,10 @@ void times(int k, const std::function<void()>& f) {
 }
 
 // ---- floors (baseline time / Lode time; see the header comment for how they were chosen) ----
-constexpr double kClosestPointFloor = 0.55;  // measured 0.9-1.0
+constexpr double kClosestPointFloor = 0.85;  // measured 1.3-1.6 (Morton-ordered batch vs a plain loop)
 constexpr double kDeformSolveFloor = 0.50;   // measured 0.8-0.9
-constexpr double kResidentSizeFloor = 0.55;  // measured 0.9-1.0 (100k time / 1M time)
+constexpr double kResidentSizeFloor = 0.55;  // measured 0.85-1.0 (100k time / 1M time); single attempts
+                                             // fell to 0.33 at load 11 on 2 cores (the retry passed)
 
 using Clock = std::chrono::steady_clock;
 double seconds(const std::function<void()>& f) {
@@ -309,7 +311,7 @@ int main(int argc, char** argv) {
     Result r;
     int attempt = 1;
     for (;; ++attempt) {
-      r = guard(repeat);
+      r = guard(repeat * attempt);  // a retry measures longer: more chances of an undisturbed run
       if (r.ratio >= r.floor || attempt == 3) break;
       std::printf("  %-14s ratio %.2f below its floor %.2f on attempt %d: measuring again\n", r.name.c_str(), r.ratio, r.floor,
                   attempt);

@@ -39,6 +39,23 @@ static void BM_ClosestPoints(benchmark::State& state) {
 }
 BENCHMARK(BM_ClosestPoints)->Apply(bench::sizes)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The same queries with a search radius (QueryOptions::max_distance = 10 m, twice the farthest
+// query), as the snap pipeline searches within d_max.
+static void BM_ClosestPointsBounded(benchmark::State& state) {
+  const Mesh& m = bench::orebody(static_cast<std::size_t>(state.range(0)));
+  const Scene scene(view(m));
+  const bench::Points q = bench::points_near(m, 200000, 5.0);
+  std::vector<SurfacePoint> out(q.x.size());
+  QueryOptions o;
+  o.max_distance = 10.0;
+  for (auto _ : state) {
+    scene.closest_points(view(m), q.x, q.y, q.z, out, o);
+    benchmark::ClobberMemory();
+  }
+  state.counters["queries/s"] = benchmark::Counter(static_cast<double>(q.x.size()), benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_ClosestPointsBounded)->Apply(bench::sizes)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 static void BM_RayHits(benchmark::State& state) {
   const Mesh& m = bench::orebody(static_cast<std::size_t>(state.range(0)));
   const Scene scene(view(m));

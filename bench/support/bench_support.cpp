@@ -76,6 +76,11 @@ bool full_run() {
 std::vector<std::size_t> orebody_sizes() {
   std::vector<std::size_t> s{100000, 1000000};
   if (full_run()) s.push_back(4000000);
+  if (const char* env = std::getenv("LODE_BENCH_MAX_TRIANGLES")) {
+    const auto cap = static_cast<std::size_t>(std::strtoull(env, nullptr, 10));
+    if (cap > 0) std::erase_if(s, [cap](std::size_t n) { return n > cap; });
+    if (s.empty()) s.push_back(100000);
+  }
   return s;
 }
 

@@ -19,7 +19,8 @@ namespace lode::bench {
 const Mesh& orebody(std::size_t triangles);
 
 /// Model sizes of the suite: 100k and 1M triangles, and 4M in the full run (LODE_BENCH_FULL=1,
-/// what `scripts/bench.sh --full` sets).
+/// what `scripts/bench.sh --full` sets); LODE_BENCH_MAX_TRIANGLES=N drops the sizes above N
+/// (`scripts/bench.sh --quick`: 100k only). Benchmarks written for one size keep it.
 std::vector<std::size_t> orebody_sizes();
 bool full_run();
 /// Adds every size of orebody_sizes() as an Arg: BENCHMARK(BM_X)->Apply(bench::sizes).

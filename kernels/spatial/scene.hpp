@@ -63,7 +63,9 @@ class Scene {
   [[nodiscard]] const std::array<double, 3>& origin() const noexcept;
   [[nodiscard]] std::size_t num_faces() const noexcept;
 
-  /// Closest point on the mesh of each query point (x[i], y[i], z[i]) -> out[i].
+  /// Closest point on the mesh of each query point (x[i], y[i], z[i]) -> out[i]. Batches of 2,048
+  /// queries or more are worked through in Morton order of the points (cache reuse); each
+  /// answer is the same whatever the order.
   void closest_points(const MeshView& mesh, std::span<const double> x, std::span<const double> y,
                       std::span<const double> z, std::span<SurfacePoint> out, const QueryOptions& options = {}) const;
 
