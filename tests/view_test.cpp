@@ -91,11 +91,17 @@ Page parse(const std::string& html) {
       bytes = out;
     }
     EXPECT_EQ(bytes.size(), b["bytes"].get<std::size_t>());
-    if (b["delta"].get<bool>()) {
-      std::vector<uint32_t> v(bytes.size() / 4);
-      std::memcpy(v.data(), bytes.data(), bytes.size());
-      for (std::size_t k = 1; k < v.size(); ++k) v[k] += v[k - 1];
-      std::memcpy(bytes.data(), v.data(), bytes.size());
+    const std::size_t words = bytes.size() / 4;
+    if (b["shuffle"].get<bool>()) {
+      const std::string planes = bytes;
+      for (std::size_t i = 0; i < words; ++i)
+        for (std::size_t k = 0; k < 4; ++k) bytes[4 * i + k] = planes[k * words + i];
+    }
+    if (const std::size_t delta = b["delta"].get<std::size_t>(); delta > 0) {
+      std::vector<uint32_t> v(words);
+      std::memcpy(v.data(), bytes.data(), 4 * words);
+      for (std::size_t k = delta; k < v.size(); ++k) v[k] += v[k - delta];
+      std::memcpy(bytes.data(), v.data(), 4 * words);
     }
     p.raw.push_back(bytes);
   }
@@ -194,8 +200,23 @@ TEST(ViewPage, CarriesTheMeshesAsBuffersRelativeToTheOrigin) {
   EXPECT_EQ(r.report.bytes, r.html.size());
   const std::string& html = r.html;
   EXPECT_EQ(html.find("@@"), std::string::npos);
-  EXPECT_NE(html.find("OrbitControls"), std::string::npos);
-  EXPECT_NE(html.find("REVISION"), std::string::npos);  // three.js itself, inlined
+  // three.js and OrbitControls, inlined deflated: they inflate back to the files built in.
+  const view_detail::Assets& assets = view_detail::assets();
+  for (const auto& [id, text] : {std::pair{"lode-src-three-core", assets.three_core},
+                                 std::pair{"lode-src-three-module", assets.three_module},
+                                 std::pair{"lode-src-orbit-controls", assets.orbit_controls}}) {
+    const std::string z = unbase64(block(html, id));
+    std::string out(text.size(), '\0');
+    uLongf len = static_cast<uLongf>(out.size());
+    ASSERT_EQ(uncompress(reinterpret_cast<Bytef*>(out.data()), &len, reinterpret_cast<const Bytef*>(z.data()),
+                         static_cast<uLong>(z.size())),
+              Z_OK)
+        << id;
+    EXPECT_EQ(out, text) << id;
+  }
+  EXPECT_NE(assets.three_core.find("REVISION"), std::string::npos);
+  EXPECT_NE(assets.orbit_controls.find("class OrbitControls"), std::string::npos);
+  EXPECT_NE(html.find("window.lode"), std::string::npos);  // the view script, as text
   // The report and title cannot end the metadata block early.
   EXPECT_EQ(block(html, "lode-meta").find('<'), std::string::npos);
 

@@ -27,13 +27,24 @@ async function decode(meta, index) {
     bytes = new Uint8Array(await new Response(stream).arrayBuffer());
   }
   if (bytes.byteLength !== b.bytes) throw new Error(`buffer ${index}: ${bytes.byteLength} bytes, expected ${b.bytes}`);
-  const ab = bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength);
-  let out;
-  if (b.type === 'f32') out = new Float32Array(ab);
-  else if (b.type === 'u32') out = new Uint32Array(ab);
-  else out = new Uint8Array(ab);
-  if (b.delta) for (let i = 1; i < out.length; ++i) out[i] = (out[i] + out[i - 1]) >>> 0;
-  return out;
+  let ab;
+  if (b.shuffle) {  // byte k of word i was stored at k * words + i
+    const words = bytes.byteLength >> 2, out = new Uint8Array(bytes.byteLength);
+    for (let k = 0; k < 4; ++k) {
+      const plane = bytes.subarray(k * words, (k + 1) * words);
+      for (let i = 0; i < words; ++i) out[4 * i + k] = plane[i];
+    }
+    ab = out.buffer;
+  } else {
+    ab = bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength);
+  }
+  if (b.delta > 0) {  // each 32-bit word was stored minus the word `delta` before it
+    const w = new Uint32Array(ab), s = b.delta;
+    for (let i = s; i < w.length; ++i) w[i] = (w[i] + w[i - s]) >>> 0;
+  }
+  if (b.type === 'f32') return new Float32Array(ab);
+  if (b.type === 'u32') return new Uint32Array(ab);
+  return new Uint8Array(ab);
 }
 
 function srgbToLinear(c) {
