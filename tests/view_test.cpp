@@ -97,7 +97,7 @@ Page parse(const std::string& html) {
       for (std::size_t i = 0; i < words; ++i)
         for (std::size_t k = 0; k < 4; ++k) bytes[4 * i + k] = planes[k * words + i];
     }
-    if (const std::size_t delta = b["delta"].get<std::size_t>(); delta > 0) {
+    if (const std::size_t delta = b["delta"].get<std::size_t>(); delta > 0 && words > 0) {
       std::vector<uint32_t> v(words);
       std::memcpy(v.data(), bytes.data(), 4 * words);
       for (std::size_t k = delta; k < v.size(); ++k) v[k] += v[k - delta];
@@ -111,7 +111,7 @@ Page parse(const std::string& html) {
 template <class T>
 std::vector<T> as(const std::string& bytes) {
   std::vector<T> v(bytes.size() / sizeof(T));
-  std::memcpy(v.data(), bytes.data(), v.size() * sizeof(T));
+  if (!v.empty()) std::memcpy(v.data(), bytes.data(), v.size() * sizeof(T));
   return v;
 }
 

@@ -62,7 +62,7 @@ Command add_view(CLI::App& root, Common& common) {
   app->add_option("--title", o->title, "Page title (default: the mesh file names)");
   app->add_option("--ghost-faces", o->p.ghost_max_faces,
                   "Most faces of the old mesh's changed part drawn; beyond it that part is simplified (the coloured "
-                  "mesh never is)")
+                  "mesh never is; 0: no limit)")
       ->default_val(400000);
   app->add_option("--out", o->out, "Output page (.html)")->required();
   add_common_options(*app, common);
@@ -84,6 +84,8 @@ Command add_view(CLI::App& root, Common& common) {
             for (const auto& l : o->lines) lines.push_back(io::read_polylines(l));
             PointSet points;
             if (!o->points.empty()) points = io::read_points(o->points);
+            check_memory(common, after.num_vertices() + before.num_vertices(), after.num_faces() + before.num_faces(),
+                         "view");
             ViewInput in;
             in.after = &after;
             if (!o->before.empty()) in.before = &before;

@@ -94,7 +94,7 @@ class Buffers {
   int add(const char* type, std::size_t count, const std::string& plain, int delta, bool shuffle) {
     std::string raw = plain;
     const std::size_t words = plain.size() / 4;
-    if (delta > 0) {
+    if (delta > 0 && words > 0) {
       std::vector<uint32_t> w(words);
       std::memcpy(w.data(), plain.data(), 4 * words);
       for (std::size_t i = words; i-- > static_cast<std::size_t>(delta);) w[i] -= w[i - static_cast<std::size_t>(delta)];
