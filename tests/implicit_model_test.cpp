@@ -83,6 +83,25 @@ std::set<std::array<uint64_t, 3>> vertex_keys(const Mesh& m) {
   return keys;
 }
 
+// Generalized winding number of a closed mesh at q (sum of signed solid angles / 4 pi).
+double winding(const Mesh& m, const std::array<double, 3>& q) {
+  double sum = 0;
+  for (std::size_t f = 0; f < m.num_faces(); ++f) {
+    double a[3], b[3], c[3];
+    const uint32_t i = m.tri[3 * f], j = m.tri[3 * f + 1], k = m.tri[3 * f + 2];
+    a[0] = m.x[i] - q[0], a[1] = m.y[i] - q[1], a[2] = m.z[i] - q[2];
+    b[0] = m.x[j] - q[0], b[1] = m.y[j] - q[1], b[2] = m.z[j] - q[2];
+    c[0] = m.x[k] - q[0], c[1] = m.y[k] - q[1], c[2] = m.z[k] - q[2];
+    const double la = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]), lb = std::sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]),
+                 lc = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+    const double det = a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0]);
+    const double ab = a[0] * b[0] + a[1] * b[1] + a[2] * b[2], bc = b[0] * c[0] + b[1] * c[1] + b[2] * c[2],
+                 ca = c[0] * a[0] + c[1] * a[1] + c[2] * a[2];
+    sum += 2 * std::atan2(det, la * lb * lc + ab * lc + bc * la + ca * lb);
+  }
+  return sum / (4 * std::numbers::pi);
+}
+
 // ---- the narrow-band kernel on an analytic field ----
 
 TEST(ImplicitSurface, SphereFieldGivesAClosedManifoldSphere) {
@@ -167,6 +186,7 @@ TEST(ImplicitModel, EllipsoidAtMineCoordinatesWithinOneCell) {
   EXPECT_EQ(rep.self_intersecting_pairs, 0u);
   EXPECT_GT(rep.patches, 20u);
   EXPECT_EQ(rep.point_snap_ratio, 1.0);
+  EXPECT_TRUE(lode::check(r.mesh).outward);  // faces counter-clockwise seen from outside
   double worst = 0;
   for (std::size_t v = 0; v < r.mesh.num_vertices(); ++v)
     worst = std::max(worst, ellipsoid_distance({r.mesh.x[v] - kX0, r.mesh.y[v] - kY0, r.mesh.z[v] - kZ0}, e));
@@ -182,6 +202,39 @@ TEST(ImplicitModel, EllipsoidAtMineCoordinatesWithinOneCell) {
   EXPECT_NEAR(rep.volume, volume, 0.03 * volume);
 }
 
+TEST(ImplicitModel, BoundaryIsSnappedAndClippedAt) {
+  // A closed boundary on the ellipsoid (its section at z = 20 above the centre), counter-
+  // clockwise seen from above: walking along it seen from outside, the right side is below, so
+  // the cap above is clipped away (Zhong et al. 2022 section 3.5).
+  const std::array<double, 3> e{120, 80, 50};
+  ImplicitModelInput in;
+  in.points = ellipsoid_points(3000, e);
+  const double zc = 20, k = std::sqrt(1 - (zc / e[2]) * (zc / e[2]));
+  in.boundaries.begin_polyline(true);
+  for (int i = 0; i < 120; ++i) {
+    const double t = 2 * std::numbers::pi * (i + 0.37) / 120;
+    in.boundaries.add_point(kX0 + e[0] * k * std::cos(t), kY0 + e[1] * k * std::sin(t), kZ0 + zc);
+  }
+  ImplicitModelParams p;
+  p.cell = 4;
+  const auto r = lode::implicit_model(in, p);
+  const auto& rep = r.report;
+  EXPECT_TRUE(rep.boundaries_left.empty());
+  EXPECT_GT(rep.faces_clipped, 0u);
+  EXPECT_FALSE(rep.closed);  // open along the boundary
+  EXPECT_TRUE(rep.manifold);
+  EXPECT_EQ(rep.self_intersecting_pairs, 0u);
+  double top = -INFINITY;
+  for (std::size_t v = 0; v < r.mesh.num_vertices(); ++v) top = std::max(top, r.mesh.z[v] - kZ0);
+  EXPECT_LT(top, zc + 0.05 * p.cell);  // nothing of the cap (up to 50) is left; the snap may bulge a little
+  const auto keys = vertex_keys(r.mesh);
+  for (std::size_t i = 0; i < in.boundaries.num_points(); ++i)
+    EXPECT_EQ(keys.count({std::bit_cast<uint64_t>(in.boundaries.x[i]), std::bit_cast<uint64_t>(in.boundaries.y[i]),
+                          std::bit_cast<uint64_t>(in.boundaries.z[i])}),
+              1u)
+        << "boundary point " << i;
+}
+
 TEST(ImplicitModel, DeterministicAcrossThreadCounts) {
   const std::array<double, 3> e{60, 40, 30};
   ImplicitModelInput in;
@@ -195,6 +248,10 @@ TEST(ImplicitModel, DeterministicAcrossThreadCounts) {
   }
   many = lode::implicit_model(in, p).mesh;
   EXPECT_EQ(one, many);
+  double worst = 0;  // a second density: 800 points about 5 m apart, cell 3
+  for (std::size_t v = 0; v < many.num_vertices(); ++v)
+    worst = std::max(worst, ellipsoid_distance({many.x[v] - kX0, many.y[v] - kY0, many.z[v] - kZ0}, e));
+  EXPECT_LT(worst, p.cell);
 }
 
 TEST(ImplicitModel, RealSectionLoopsGiveAClosedOrebodyThroughEveryLoopVertex) {
@@ -219,6 +276,36 @@ TEST(ImplicitModel, RealSectionLoopsGiveAClosedOrebodyThroughEveryLoopVertex) {
     missing += keys.count({std::bit_cast<uint64_t>(r.lines.x[i]), std::bit_cast<uint64_t>(r.lines.y[i]),
                            std::bit_cast<uint64_t>(r.lines.z[i])}) == 0;
   EXPECT_EQ(missing, 0u) << "of " << r.lines.num_points() << " loop vertices";
+  // Each loop's inside is inside the orebody and its outside outside: half a metre off the
+  // middle of its longest segment, in the loop's plane, on either side.
+  std::size_t wrong = 0;
+  for (std::size_t l = 0; l < r.lines.num_polylines(); ++l) {
+    const uint32_t s0 = r.lines.start[l], e0 = r.lines.start[l + 1];
+    std::array<double, 3> area{0, 0, 0};
+    uint32_t longest = s0;
+    double best = 0;
+    for (uint32_t i = s0; i < e0; ++i) {
+      const uint32_t j = i + 1 < e0 ? i + 1 : s0;
+      const double ax = r.lines.x[i] - r.lines.x[s0], ay = r.lines.y[i] - r.lines.y[s0], az = r.lines.z[i] - r.lines.z[s0];
+      const double bx = r.lines.x[j] - r.lines.x[s0], by = r.lines.y[j] - r.lines.y[s0], bz = r.lines.z[j] - r.lines.z[s0];
+      area[0] += ay * bz - az * by, area[1] += az * bx - ax * bz, area[2] += ax * by - ay * bx;
+      const double len = std::hypot(r.lines.x[j] - r.lines.x[i], r.lines.y[j] - r.lines.y[i], r.lines.z[j] - r.lines.z[i]);
+      if (len > best) best = len, longest = i;
+    }
+    const uint32_t i = longest, j = i + 1 < e0 ? i + 1 : s0;
+    const std::array<double, 3> t{r.lines.x[j] - r.lines.x[i], r.lines.y[j] - r.lines.y[i], r.lines.z[j] - r.lines.z[i]};
+    std::array<double, 3> out{t[1] * area[2] - t[2] * area[1], t[2] * area[0] - t[0] * area[2], t[0] * area[1] - t[1] * area[0]};
+    const double lo = std::hypot(out[0], out[1], out[2]);
+    const std::array<double, 3> mid{0.5 * (r.lines.x[i] + r.lines.x[j]), 0.5 * (r.lines.y[i] + r.lines.y[j]),
+                                    0.5 * (r.lines.z[i] + r.lines.z[j])};
+    const double w_in = winding(r.mesh, {mid[0] - 0.5 * out[0] / lo, mid[1] - 0.5 * out[1] / lo, mid[2] - 0.5 * out[2] / lo});
+    const double w_out = winding(r.mesh, {mid[0] + 0.5 * out[0] / lo, mid[1] + 0.5 * out[1] / lo, mid[2] + 0.5 * out[2] / lo});
+    if (!(w_in > 0.5 && w_out < 0.5)) {
+      ++wrong;
+      ADD_FAILURE() << "loop " << l << ": winding inside " << w_in << ", outside " << w_out;
+    }
+  }
+  EXPECT_EQ(wrong, 0u);
 }
 
 // ---- bad input ----

@@ -141,7 +141,7 @@ ImplicitModelResult implicit_model(const ImplicitModelInput& in, const ImplicitM
   ImplicitModelReport& rep = res.report;
   StageClock clock(rep.timings_s, p.control, "model");
   rep.cell = p.cell;
-  rep.offset = p.offset > 0 ? p.offset : p.cell;
+  rep.offset = p.offset > 0 ? p.offset : 0.5 * p.cell;
   const double delta = rep.offset;
 
   // 1. Validation.
@@ -301,7 +301,7 @@ ImplicitModelResult implicit_model(const ImplicitModelInput& in, const ImplicitM
   // 5. The partition-of-unity fit.
   RbfPouParams rp;
   rp.leaf_points = p.leaf_points, rp.min_points = p.min_points, rp.max_points = p.max_points, rp.overlap = p.overlap;
-  rp.margin = (p.band_half_width + 2) * p.cell;
+  rp.margin = std::max(0.0, p.patch_margin_cells) * p.cell;
   const RbfPou field(cx, cy, cz, cv, rp);
   const RbfPouStats& st = field.stats();
   rep.patches = st.patches, rep.octree_leaves = st.octree_leaves, rep.grown_patches = st.grown_patches;

@@ -143,7 +143,7 @@ RbfPou::RbfPou(std::span<const double> x, std::span<const double> y, std::span<c
   // 1. Balls and their centres (parallel; each leaf on its own).
   std::vector<std::vector<uint32_t>> members(np);
   std::vector<double> radius(np);
-  std::vector<uint8_t> grown(np, 0), strided(np, 0);
+  std::vector<uint8_t> grown(np, 0), strided(np, 0), fallback(np, 0);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, np, 8), [&](const tbb::blocked_range<std::size_t>& r) {
     std::vector<uint32_t> ids;
     for (std::size_t j = r.begin(); j < r.end(); ++j) {
@@ -223,8 +223,38 @@ RbfPou::RbfPou(std::span<const double> x, std::span<const double> y, std::span<c
         }
         b[i] = value[ids[static_cast<std::size_t>(i)]];
       }
-      Eigen::VectorXd sol = A.partialPivLu().solve(b);
-      if (!sol.allFinite() || (A * sol - b).norm() > 1e-6 * (b.norm() + 1)) sol = A.colPivHouseholderQr().solve(b);
+      // Null-space solve: with P = Q [R; 0] (Householder QR of the polynomial block H), the
+      // orthogonality H^T gamma = 0 makes gamma = Q [0; g], and g solves (Q^T Phi Q)_22 g =
+      // (Q^T f)_2, a positive definite system for r^3 (conditionally positive definite of
+      // order 2): Cholesky, half the work of an LU of the whole saddle-point matrix. The
+      // polynomial coefficients follow from the first q rows. Falls back to LU, then QR.
+      Eigen::VectorXd sol;
+      if (mi > q) {
+        const Eigen::MatrixXd P = A.topRightCorner(mi, q);
+        const Eigen::HouseholderQR<Eigen::MatrixXd> qr(P);
+        Eigen::MatrixXd QtPhiQ = A.topLeftCorner(mi, mi);
+        QtPhiQ.applyOnTheLeft(qr.householderQ().adjoint());
+        QtPhiQ.applyOnTheRight(qr.householderQ());
+        Eigen::VectorXd qf = b.head(mi);
+        qf.applyOnTheLeft(qr.householderQ().adjoint());
+        const Eigen::Index k = mi - q;
+        const Eigen::LLT<Eigen::MatrixXd> llt(QtPhiQ.bottomRightCorner(k, k));
+        const Eigen::MatrixXd R = qr.matrixQR().topLeftCorner(q, q).triangularView<Eigen::Upper>();
+        if (llt.info() == Eigen::Success && std::fabs(R.diagonal().prod()) > 0) {
+          Eigen::VectorXd g = Eigen::VectorXd::Zero(mi);
+          g.tail(k) = llt.solve(qf.tail(k));
+          const Eigen::VectorXd rhs = qf.head(q) - QtPhiQ.topRightCorner(q, k) * g.tail(k);
+          const Eigen::VectorXd beta = R.triangularView<Eigen::Upper>().solve(rhs);
+          g.applyOnTheLeft(qr.householderQ());
+          sol.resize(mi + q);
+          sol.head(mi) = g, sol.tail(q) = beta;
+        }
+      }
+      if (sol.size() == 0 || !sol.allFinite() || (A * sol - b).norm() > 1e-6 * (b.norm() + 1)) {
+        fallback[j] = 1;
+        sol = A.partialPivLu().solve(b);
+        if (!sol.allFinite() || (A * sol - b).norm() > 1e-6 * (b.norm() + 1)) sol = A.colPivHouseholderQr().solve(b);
+      }
       for (std::size_t k = 0; k < m; ++k) gamma_[pa.begin + k] = sol[static_cast<Eigen::Index>(k)];
       pa.poly[0] = sol[mi];
       int col = 1;
@@ -236,7 +266,7 @@ RbfPou::RbfPou(std::span<const double> x, std::span<const double> y, std::span<c
   });
   stats_.patches = np;
   for (std::size_t j = 0; j < np; ++j) {
-    stats_.grown_patches += grown[j], stats_.strided_patches += strided[j];
+    stats_.grown_patches += grown[j], stats_.strided_patches += strided[j], stats_.lu_fallbacks += fallback[j];
     stats_.largest_patch = std::max(stats_.largest_patch, members[j].size());
   }
   stats_.mean_patch = np ? static_cast<double>(offset[np]) / static_cast<double>(np) : 0;

@@ -43,6 +43,7 @@ struct RbfPouParams {
 struct RbfPouStats {
   std::size_t centres = 0, patches = 0, octree_leaves = 0, grown_patches = 0, strided_patches = 0;
   std::size_t largest_patch = 0;
+  std::size_t lu_fallbacks = 0;  ///< patches whose null-space Cholesky failed and took the LU
   double mean_patch = 0;
 };
 

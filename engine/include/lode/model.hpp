@@ -40,7 +40,7 @@ struct ImplicitModelInput {
 
 struct ImplicitModelParams {
   double cell = 0;            ///< voxel side S, model units (> 0)
-  double offset = -1;         ///< off-surface offset along normals, model units; negative: one cell
+  double offset = -1;         ///< off-surface offset along normals, model units; negative: half a cell
   double snap_tolerance = -1; ///< d_max of the snap, model units; negative: two cells
   bool snap = true;           ///< snap the iso-surface to the points, lines and boundaries
   bool keep_left = false;     ///< boundaries: keep the left side instead of the right (see ClipParams)
@@ -52,6 +52,9 @@ struct ImplicitModelParams {
   // Partition of unity (see kernels/field/rbf_pou.hpp).
   uint32_t leaf_points = 40, min_points = 20, max_points = 320;
   double overlap = 1.5;
+  /// Least reach of a patch beyond its octree leaf, in cells (the band around the data must be
+  /// covered).
+  double patch_margin_cells = 2;
   RunControl control;
 };
 
