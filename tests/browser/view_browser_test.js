@@ -3,7 +3,7 @@
 //   1. a grid at mine coordinates (X ~ 500000, Y ~ 7000000) with a bump up and a dip down:
 //      no console errors, the canvas is not blank, at a fixed camera (#camera=...) the bump is
 //      drawn in the warm colours (positive displacement), the dip in the cold ones, the unmoved
-//      grid in the neutral grey; the lines and outline layers draw their colours when shown;
+//      grid in the neutral grey; the lines, points and outline layers draw their colours when shown;
 //   2. `lode update --view` on a `lode generate` orebody: loads without console errors, not
 //      blank, warm colour where the mesh passes through a control line.
 // Usage: node view_browser_test.js LODE_BINARY WORK_DIR. Exit 0 pass, 1 fail.
@@ -58,6 +58,10 @@ function writeGrids(dir) {
   let csv = 'id,x,y,z\n';
   for (let k = 0; k <= 20; ++k) csv += `1,${(X0 + 10 * k).toFixed(3)},${(Y0 + 30).toFixed(3)},${Z0.toFixed(3)}\n`;
   fs.writeFileSync(path.join(dir, 'line.csv'), csv);
+  // A few points (drillhole contacts, say) on the unmoved part.
+  let pts = 'x,y,z\n';
+  for (let k = 0; k < 5; ++k) pts += `${(X0 + 20 + 40 * k).toFixed(3)},${(Y0 + 170).toFixed(3)},${Z0.toFixed(3)}\n`;
+  fs.writeFileSync(path.join(dir, 'points.csv'), pts);
 }
 
 async function open(browser, file, hash) {
@@ -115,10 +119,10 @@ async function gridTest(browser) {
   writeGrids(dir);
   const html = path.join(dir, 'grid.html');
   run(['view', '--mesh', path.join(dir, 'after.obj'), '--before', path.join(dir, 'before.obj'),
-       '--lines', path.join(dir, 'line.csv'), '--out', html, '--quiet']);
+       '--lines', path.join(dir, 'line.csv'), '--points', path.join(dir, 'points.csv'), '--out', html, '--quiet']);
   // Above the grid's centre, from the south, looking down at about 65 degrees.
   const cam = [X0 + 100, Y0 - 60, Z0 + 340, X0 + 100, Y0 + 100, Z0].join(',');
-  const { page, errors } = await open(browser, html, `#camera=${cam}&hide=panels,lines,outline`);
+  const { page, errors } = await open(browser, html, `#camera=${cam}&hide=panels,lines,outline,points`);
   const img = await pixels(page);
   check(img.width === WIDTH && img.height === HEIGHT, `canvas ${img.width}x${img.height}`);
   const drawn = img.width * img.height - count(img, isBackground);
@@ -155,13 +159,15 @@ async function gridTest(browser) {
   // Layers: the line (green) and the outline (magenta) appear when switched on.
   const green = (c) => c[1] - c[0] > 40 && c[1] - c[2] > 20;
   const magenta = (c) => c[0] > 120 && c[2] > 120 && c[1] < 90;
-  check(count(img, green) === 0 && count(img, magenta) === 0, 'hidden layers draw nothing');
-  await page.evaluate(() => { window.lode.setLayer('lines', true); window.lode.setLayer('outline', true); });
+  const orange = (c) => c[0] > 200 && c[1] > 110 && c[1] < 190 && c[2] < 80;
+  check(count(img, green) === 0 && count(img, magenta) === 0 && count(img, orange) === 0, 'hidden layers draw nothing');
+  await page.evaluate(() => ['lines', 'outline', 'points'].forEach((l) => window.lode.setLayer(l, true)));
   const img2 = await pixels(page);
   check(count(img2, green) > 100, `control line drawn: ${count(img2, green)} green pixels`);
   check(count(img2, magenta) > 100, `outline drawn: ${count(img2, magenta)} magenta pixels`);
+  check(count(img2, orange) >= 5 * 16, `points drawn: ${count(img2, orange)} orange pixels`);
   const layers = await page.evaluate(() => window.lode.layers());
-  check(JSON.stringify(Object.keys(layers)) === '["mesh","ghost","lines","outline"]', 'layers ' + JSON.stringify(layers));
+  check(JSON.stringify(Object.keys(layers)) === '["mesh","ghost","lines","points","outline"]', 'layers ' + JSON.stringify(layers));
   check(errors.length === 0, 'no console errors' + (errors.length ? ': ' + errors.join('; ') : ''));
   await page.close();
 }
