@@ -97,6 +97,9 @@ add_executable(lode ${LODE_CLI_SOURCES})
 target_link_libraries(lode PRIVATE lode_engine CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_include_directories(lode PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(lode PRIVATE ${LODE_WARNINGS})
+if(LODE_SANITIZE_THREAD)
+  target_sources(lode PRIVATE ${PROJECT_SOURCE_DIR}/tests/tsan/serial_tbb.cpp)  # why: that file's comment
+endif()
 
 # ---- installed as a CMake package: find_package(lode) + target_link_libraries(app lode::engine) ----
 # The public interface is engine/include/lode (C++ headers and the C API lode.h). Kernel headers,

@@ -6,8 +6,10 @@
 # (c_api_test). Exits non-zero on any failure or race report.
 #
 # TBB and Embree come from Debian and are not instrumented: TSan cannot see the synchronisation
-# inside them. tests/tsan.supp lists what that makes TSan report, and why; nothing in Lode's own
-# code is suppressed. Not part of scripts/test.sh (CI time).
+# of their joins. So the tsan build holds TBB to one thread (tests/tsan/serial_tbb.cpp, linked into
+# lode and the tests only there) and checks what the tests are about: separate models and handles
+# used from separate threads at once. tests/tsan.supp lists what remains inside those libraries;
+# nothing in Lode's own code is suppressed. Not part of scripts/test.sh (CI time).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
