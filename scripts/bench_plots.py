@@ -79,7 +79,7 @@ def size_families(rows):
     for per_t in fam.values():
         for t in per_t:
             per_t[t].sort(key=lambda r: r[0])
-    return {k: v for k, v in fam.items() if max(len(p) for p in v.values()) >= 1}
+    return {k: v for k, v in fam.items() if max(len(p) for p in v.values()) >= 2}
 
 
 def stage_keys(points):
