@@ -26,7 +26,8 @@ Json model_report_json(const ImplicitModelReport& r) {
                       {"merged", r.constraints_merged}};
   j["partition_of_unity"] = {{"patches", r.patches},          {"octree_leaves", r.octree_leaves},
                              {"grown", r.grown_patches},      {"strided", r.strided_patches},
-                             {"largest", r.largest_patch},    {"mean_centres", r.mean_patch}};
+                             {"largest", r.largest_patch},    {"mean_centres", r.mean_patch},
+                             {"lu_fallbacks", r.lu_fallbacks}};
   j["band_voxels"] = r.band_voxels;
   j["band_complete"] = r.band_complete;
   j["isosurface"] = {{"vertices", r.isosurface_vertices}, {"faces", r.isosurface_faces}};

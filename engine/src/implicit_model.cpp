@@ -306,6 +306,7 @@ ImplicitModelResult implicit_model(const ImplicitModelInput& in, const ImplicitM
   const RbfPouStats& st = field.stats();
   rep.patches = st.patches, rep.octree_leaves = st.octree_leaves, rep.grown_patches = st.grown_patches;
   rep.strided_patches = st.strided_patches, rep.largest_patch = st.largest_patch, rep.mean_patch = st.mean_patch;
+  rep.lu_fallbacks = st.lu_fallbacks;
   clock.stage("fit", 0.3);
 
   // 6. Narrow band grown from the on-surface constraints, iso-surface.

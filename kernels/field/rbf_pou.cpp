@@ -180,6 +180,7 @@ RbfPou::RbfPou(std::span<const double> x, std::span<const double> y, std::span<c
   for (std::size_t j = 0; j < np; ++j) offset[j + 1] = offset[j] + members[j].size();
   px_.resize(offset[np]), py_.resize(offset[np]), pz_.resize(offset[np]), gamma_.resize(offset[np]);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, np, 1), [&](const tbb::blocked_range<std::size_t>& r) {
+    std::vector<double> phi_buf;
     for (std::size_t j = r.begin(); j < r.end(); ++j) {
       const Node& nd = tree.nodes[leaves[j]];
       Patch& pa = patches_[j];
@@ -206,52 +207,62 @@ RbfPou::RbfPou(std::span<const double> x, std::span<const double> y, std::span<c
       }
       const int q = 1 + kept;
       const auto mi = static_cast<Eigen::Index>(m);
-      Eigen::MatrixXd A = Eigen::MatrixXd::Zero(mi + q, mi + q);
-      Eigen::VectorXd b = Eigen::VectorXd::Zero(mi + q);
-      for (Eigen::Index i = 0; i < mi; ++i) {
-        for (Eigen::Index k = 0; k < i; ++k) {
-          const double v = cube_dist(qx[i] - qx[k], qy[i] - qy[k], qz[i] - qz[k]);
-          A(i, k) = v, A(k, i) = v;
+      // Phi (eq. 4) in a scratch buffer reused across the range's patches; H (eq. 5) and f.
+      phi_buf.resize(m * m);
+      Eigen::Map<Eigen::MatrixXd> Phi(phi_buf.data(), mi, mi);
+      auto fill_phi = [&] {
+        for (Eigen::Index i = 0; i < mi; ++i) {
+          Phi(i, i) = 0;
+          for (Eigen::Index k = 0; k < i; ++k) Phi(i, k) = Phi(k, i) = cube_dist(qx[i] - qx[k], qy[i] - qy[k], qz[i] - qz[k]);
         }
-        A(i, mi) = A(mi, i) = 1;
+      };
+      fill_phi();
+      Eigen::MatrixXd H(mi, q);
+      Eigen::VectorXd f(mi);
+      for (Eigen::Index i = 0; i < mi; ++i) {
+        H(i, 0) = 1;
         int col = 1;
         for (int a = 0; a < 3; ++a) {
           if (pa.axis[a][0] == 0 && pa.axis[a][1] == 0 && pa.axis[a][2] == 0) continue;
-          const double t = qx[i] * pa.axis[a][0] + qy[i] * pa.axis[a][1] + qz[i] * pa.axis[a][2];
-          A(i, mi + col) = A(mi + col, i) = t;
-          ++col;
+          H(i, col++) = qx[i] * pa.axis[a][0] + qy[i] * pa.axis[a][1] + qz[i] * pa.axis[a][2];
         }
-        b[i] = value[ids[static_cast<std::size_t>(i)]];
+        f[i] = value[ids[static_cast<std::size_t>(i)]];
       }
-      // Null-space solve: with P = Q [R; 0] (Householder QR of the polynomial block H), the
-      // orthogonality H^T gamma = 0 makes gamma = Q [0; g], and g solves (Q^T Phi Q)_22 g =
-      // (Q^T f)_2, a positive definite system for r^3 (conditionally positive definite of
-      // order 2): Cholesky, half the work of an LU of the whole saddle-point matrix. The
-      // polynomial coefficients follow from the first q rows. Falls back to LU, then QR.
+      // Null-space solve: with H = Q [R; 0] (Householder QR), the orthogonality H^T gamma = 0
+      // makes gamma = Q [0; g], and g solves (Q^T Phi Q)_22 g = (Q^T f)_2, positive definite for
+      // r^3 (conditionally positive definite of order 2): an in-place Cholesky, half the work of
+      // an LU of the whole saddle-point matrix (eq. 3). The polynomial coefficients follow from
+      // the first q rows. Falls back to LU, then QR, of eq. 3 itself.
       Eigen::VectorXd sol;
       if (mi > q) {
-        const Eigen::MatrixXd P = A.topRightCorner(mi, q);
-        const Eigen::HouseholderQR<Eigen::MatrixXd> qr(P);
-        Eigen::MatrixXd QtPhiQ = A.topLeftCorner(mi, mi);
-        QtPhiQ.applyOnTheLeft(qr.householderQ().adjoint());
-        QtPhiQ.applyOnTheRight(qr.householderQ());
-        Eigen::VectorXd qf = b.head(mi);
+        const Eigen::HouseholderQR<Eigen::MatrixXd> qr(H);
+        Phi.applyOnTheLeft(qr.householderQ().adjoint());
+        Phi.applyOnTheRight(qr.householderQ());
+        Eigen::VectorXd qf = f;
         qf.applyOnTheLeft(qr.householderQ().adjoint());
         const Eigen::Index k = mi - q;
-        const Eigen::LLT<Eigen::MatrixXd> llt(QtPhiQ.bottomRightCorner(k, k));
+        Eigen::Ref<Eigen::MatrixXd> block = Phi.bottomRightCorner(k, k);
+        Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(block);  // in place: block's lower triangle becomes L
         const Eigen::MatrixXd R = qr.matrixQR().topLeftCorner(q, q).triangularView<Eigen::Upper>();
         if (llt.info() == Eigen::Success && std::fabs(R.diagonal().prod()) > 0) {
           Eigen::VectorXd g = Eigen::VectorXd::Zero(mi);
           g.tail(k) = llt.solve(qf.tail(k));
-          const Eigen::VectorXd rhs = qf.head(q) - QtPhiQ.topRightCorner(q, k) * g.tail(k);
+          const Eigen::VectorXd rhs = qf.head(q) - Phi.topRightCorner(q, k) * g.tail(k);
           const Eigen::VectorXd beta = R.triangularView<Eigen::Upper>().solve(rhs);
           g.applyOnTheLeft(qr.householderQ());
           sol.resize(mi + q);
           sol.head(mi) = g, sol.tail(q) = beta;
         }
       }
-      if (sol.size() == 0 || !sol.allFinite() || (A * sol - b).norm() > 1e-6 * (b.norm() + 1)) {
+      if (sol.size() == 0 || !sol.allFinite()) {
         fallback[j] = 1;
+        fill_phi();
+        Eigen::MatrixXd A = Eigen::MatrixXd::Zero(mi + q, mi + q);
+        A.topLeftCorner(mi, mi) = Phi;
+        A.topRightCorner(mi, q) = H;
+        A.bottomLeftCorner(q, mi) = H.transpose();
+        Eigen::VectorXd b = Eigen::VectorXd::Zero(mi + q);
+        b.head(mi) = f;
         sol = A.partialPivLu().solve(b);
         if (!sol.allFinite() || (A * sol - b).norm() > 1e-6 * (b.norm() + 1)) sol = A.colPivHouseholderQr().solve(b);
       }
@@ -337,8 +348,14 @@ double RbfPou::evaluate(double x, double y, double z) const {
     const double* Z = pz_.data() + pa.begin;
     const double* G = gamma_.data() + pa.begin;
     const uint32_t m = pa.end - pa.begin;
-    double acc = 0;
-    for (uint32_t k = 0; k < m; ++k) acc += G[k] * cube_dist(qx - X[k], qy - Y[k], qz - Z[k]);
+    // Four partial sums in a fixed order (the same bits on every thread; lets the compiler use
+    // vector lanes without reassociating).
+    double acc4[4] = {0, 0, 0, 0};
+    uint32_t k = 0;
+    for (; k + 4 <= m; k += 4)
+      for (uint32_t l = 0; l < 4; ++l) acc4[l] += G[k + l] * cube_dist(qx - X[k + l], qy - Y[k + l], qz - Z[k + l]);
+    double acc = (acc4[0] + acc4[1]) + (acc4[2] + acc4[3]);
+    for (; k < m; ++k) acc += G[k] * cube_dist(qx - X[k], qy - Y[k], qz - Z[k]);
     sw += w, sv += w * (s + acc);
   };
   const int i = static_cast<int>(std::floor((x - gx0_) / gh_)), j = static_cast<int>(std::floor((y - gy0_) / gh_)),

@@ -66,6 +66,7 @@ struct ImplicitModelReport {
   std::size_t constraints_on_surface = 0, constraints_off_surface = 0, constraints_merged = 0;
   double cell = 0, offset = 0;
   std::size_t patches = 0, octree_leaves = 0, grown_patches = 0, strided_patches = 0, largest_patch = 0;
+  std::size_t lu_fallbacks = 0;  ///< patches solved by LU because the null-space Cholesky failed
   double mean_patch = 0;
   std::size_t band_voxels = 0;
   bool band_complete = true;  ///< false when the band stopped at max_band_voxels
