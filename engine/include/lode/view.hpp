@@ -2,9 +2,11 @@
 // its signed displacement from the old one (a diverging scale in model units), the old mesh as a
 // translucent ghost, the control polylines and points, and the outline of the region that moved.
 // The page carries its meshes as base64 binary buffers (float32 positions relative to a float64
-// origin, so mine coordinates keep their digits; uint32 indices) and three.js, which was
-// embedded into Lode at build time from viewer/node_modules (pinned by viewer/package-lock.json):
-// it opens from disk in a browser with no server and no network.
+// origin, so mine coordinates keep their digits; uint32 indices; delta-coded and deflated, see
+// engine/src/view.cpp) and three.js, which was embedded into Lode at build time from
+// viewer/node_modules (pinned by viewer/package-lock.json): it opens from disk in a browser with
+// no server and no network. viewer/view.js documents the URL hash (fixed camera, hidden layers)
+// and the window.lode object that scripts and tests drive.
 //
 // Displacement (signed_displacement) is the signed distance of each new vertex to the old
 // surface, positive on the side the old faces face (outward on a closed orebody). A new vertex
