@@ -131,6 +131,27 @@ TEST(ImplicitSurface, SphereFieldGivesAClosedManifoldSphere) {
   EXPECT_LT(fs.active_voxels, 4 * std::numbers::pi * r * r / (voxel * voxel) * 8);
 }
 
+TEST(ImplicitSurface, SteepFieldStillGivesAClosedSurface) {
+  // A field 100 times steeper than a distance: neighbours on either side of the surface are both
+  // outside the band's value range, so only the sign changes can carry the band round.
+  const lode::kernels::FieldBatch f = [](std::span<const double> x, std::span<const double> y, std::span<const double> z,
+                                         std::span<double> out) {
+    for (std::size_t i = 0; i < x.size(); ++i) out[i] = 100 * (std::sqrt(x[i] * x[i] + 4 * y[i] * y[i] + z[i] * z[i]) - 8);
+  };
+  const std::vector<std::array<double, 3>> seeds{{8, 0, 0}};
+  const auto fs = lode::kernels::implicit_surface(f, seeds, {kX0, kY0, kZ0}, 0.5, 2);
+  Mesh m;
+  m.x = fs.x, m.y = fs.y, m.z = fs.z, m.tri = fs.tri;
+  const lode::CheckReport c = lode::check(m);
+  EXPECT_TRUE(fs.complete);
+  EXPECT_TRUE(c.closed) << c.border_edges << " border edges";
+  EXPECT_TRUE(c.manifold);
+  EXPECT_EQ(c.components, 1u);
+  EXPECT_EQ(c.self_intersecting_pairs, 0u);
+  const double v = 4.0 / 3 * std::numbers::pi * 8 * 4 * 8;
+  EXPECT_NEAR(c.volume, v, 0.03 * v);
+}
+
 TEST(ImplicitSurface, TwoSeparateBodiesNeedSeedsOnBoth) {
   const lode::kernels::FieldBatch f = [](std::span<const double> x, std::span<const double> y, std::span<const double> z,
                                          std::span<double> out) {
@@ -233,6 +254,33 @@ TEST(ImplicitModel, BoundaryIsSnappedAndClippedAt) {
                           std::bit_cast<uint64_t>(in.boundaries.z[i])}),
               1u)
         << "boundary point " << i;
+}
+
+TEST(ImplicitModel, LoopInsideALoopOfTheSamePlaneIsAHole) {
+  // A thick tube from five horizontal sections, each an outer circle (r = 30) and an inner one
+  // (r = 12), both drawn counter-clockwise: the inner loop's normals must point into the hole.
+  ImplicitModelInput in;
+  for (int sec = 0; sec < 5; ++sec)
+    for (const double rad : {30.0, 12.0}) {
+      in.lines.begin_polyline(true);
+      for (int i = 0; i < 60; ++i) {
+        const double t = 2 * std::numbers::pi * (i + 0.25) / 60;
+        in.lines.add_point(kX0 + rad * std::cos(t), kY0 + rad * std::sin(t), kZ0 + 15.0 * sec);
+      }
+    }
+  ImplicitModelParams p;
+  p.cell = 2;
+  const auto r = lode::implicit_model(in, p);
+  EXPECT_EQ(r.report.loops, 10u);
+  EXPECT_EQ(r.report.hole_loops, 5u);
+  EXPECT_TRUE(r.report.closed && r.report.manifold);
+  EXPECT_EQ(r.report.self_intersecting_pairs, 0u);
+  EXPECT_TRUE(r.report.lines_left.empty());
+  for (const double z : {7.5, 22.5, 37.5, 52.5}) {
+    EXPECT_GT(winding(r.mesh, {kX0 + 21, kY0, kZ0 + z}), 0.5) << "in the wall at z " << z;
+    EXPECT_LT(winding(r.mesh, {kX0, kY0, kZ0 + z}), 0.5) << "in the hole at z " << z;
+    EXPECT_LT(winding(r.mesh, {kX0 + 40, kY0, kZ0 + z}), 0.5) << "outside at z " << z;
+  }
 }
 
 TEST(ImplicitModel, DeterministicAcrossThreadCounts) {
