@@ -257,6 +257,11 @@ Result resident_size_ratio(int repeat) {
   const Polylines ls = bench::fixed_roi_line(small, 60, 3.0), ll = bench::fixed_roi_line(large, 60, 3.0);
   std::optional<Model> ms, ml;
   UpdateReport rs, rl;
+  // One untimed update per side first: the first update of a process touches fresh pages for
+  // its scratch (O(model) page faults, once; glibc then reuses the freed blocks), which made
+  // single attempts read 0.33-0.4 on the loaded machine.
+  ms.emplace(small), ml.emplace(large);
+  rs = ms->update(ls), rl = ml->update(ll);
   const Pair p = interleaved(
       repeat, [&] { rs = ms->update(ls); }, [&] { rl = ml->update(ll); },
       [&] { ms.reset(), ms.emplace(small); }, [&] { ml.reset(), ml.emplace(large); });

@@ -85,7 +85,7 @@ def size_families(rows):
 def stage_keys(points):
     keys = set()
     for _, _, c in points:
-        keys.update(k for k in c if k.endswith("_ms"))
+        keys.update(k for k in c if k.endswith("_ms") and k != "total_ms")  # the run's own total is drawn
     return sorted(keys)
 
 
