@@ -133,17 +133,7 @@ BENCHMARK(BM_ClipOnly)->Apply(bench::sizes)->Unit(benchmark::kMillisecond)->UseR
 static void BM_UpdateRoiSweep(benchmark::State& state) {
   const Mesh& m = bench::orebody(1000000);
   const Polylines line = bench::fixed_roi_line(m, static_cast<std::size_t>(state.range(0)), 3.0);
-  UpdateReport rep;
-  std::optional<Model> model;
-  for (auto _ : state) {
-    state.PauseTiming();
-    model.reset();
-    model.emplace(m);
-    state.ResumeTiming();
-    rep = model->update(line);
-  }
-  state.counters["roi_vertices"] = static_cast<double>(rep.roi_vertices);
-  state.counters["valid"] = rep.output_valid ? 1 : 0;
+  const UpdateReport rep = bench::time_resident_updates(state, m, line);
   stage_counters(state, rep.timings_s);
 }
 BENCHMARK(BM_UpdateRoiSweep)

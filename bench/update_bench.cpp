@@ -135,17 +135,7 @@ BENCHMARK(BM_DeformSolve)
 static void BM_FixedRoiUpdate(benchmark::State& state) {
   const Mesh& m = bench::orebody(static_cast<std::size_t>(state.range(0)));
   const Polylines line = bench::fixed_roi_line(m, 60, 3.0);
-  UpdateReport rep;
-  std::optional<Model> model;
-  for (auto _ : state) {
-    state.PauseTiming();
-    model.reset();
-    model.emplace(m);
-    state.ResumeTiming();
-    rep = model->update(line);
-  }
-  state.counters["roi_vertices"] = static_cast<double>(rep.roi_vertices);
-  state.counters["valid"] = rep.output_valid ? 1 : 0;
+  const UpdateReport rep = bench::time_resident_updates(state, m, line);
   for (const auto& [stage, s] : rep.timings_s) state.counters[stage + "_ms"] = 1e3 * s;
 }
 BENCHMARK(BM_FixedRoiUpdate)->Apply(bench::sizes)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);

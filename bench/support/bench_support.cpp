@@ -13,6 +13,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -220,6 +221,21 @@ std::size_t peak_rss_bytes() {
   while (std::getline(in, line))
     if (line.rfind("VmHWM:", 0) == 0) return static_cast<std::size_t>(std::stoul(line.substr(6))) * 1024;
   return 0;
+}
+
+UpdateReport time_resident_updates(benchmark::State& state, const Mesh& m, const Polylines& line) {
+  UpdateReport rep;
+  std::optional<Model> model;
+  for (auto _ : state) {
+    state.PauseTiming();
+    model.reset();
+    model.emplace(m);
+    state.ResumeTiming();
+    rep = model->update(line);
+  }
+  state.counters["roi_vertices"] = static_cast<double>(rep.roi_vertices);
+  state.counters["valid"] = rep.output_valid ? 1 : 0;
+  return rep;
 }
 
 }  // namespace lode::bench

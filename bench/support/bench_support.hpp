@@ -8,6 +8,11 @@
 #include <vector>
 
 #include "lode/mesh.hpp"
+#include "lode/update.hpp"
+
+namespace benchmark {
+class State;
+}
 
 namespace benchmark::internal {
 class Benchmark;
@@ -61,6 +66,11 @@ DeformCase deform_case(const Mesh& m, uint32_t rings, double half_length = 300, 
 /// metres above the top of the lens near its centre: the same ROI in vertices (about a thousand
 /// for 60 points) whatever the model size. More points, a proportionally larger ROI.
 Polylines fixed_roi_line(const Mesh& m, std::size_t points, double offset);
+
+/// Times resident updates alone: each iteration builds a fresh lode::Model of `m` outside the
+/// timing (so every update starts from the same model) and times `update(line)`. Sets the
+/// roi_vertices and valid counters; returns the last report for stage counters.
+UpdateReport time_resident_updates(benchmark::State& state, const Mesh& m, const Polylines& line);
 
 /// Peak resident set size of this process in bytes (VmHWM).
 std::size_t peak_rss_bytes();
