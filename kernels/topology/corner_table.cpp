@@ -60,6 +60,7 @@ VertexCorners build_vertex_corners(std::span<const uint32_t> tri, std::size_t nu
   });
   parallel_blocks(num_vertices, kGrain, [&](std::size_t lo, std::size_t hi) {
     for (std::size_t v = lo; v < hi; ++v) {
+      if (vc.offset[v] == vc.offset[v + 1]) continue;  // no corners (also: no pointer arithmetic on an empty buffer)
       auto* b = vc.corners.data() + vc.offset[v];
       auto* e = vc.corners.data() + vc.offset[v + 1];
       // Insertion sort: rows are tiny and usually almost sorted already.
