@@ -606,8 +606,13 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
             }
           return n;
         };
+        // Each flip trial recounts the pairs of its region, so the pass is bounded by a budget of
+        // pair tests (a fuzzed update with thousands of intersecting pairs spent seconds here on
+        // a 300-triangle mesh); what it leaves is reported as remaining pairs.
+        constexpr std::size_t kFlipPairTests = 4'000'000;
+        std::size_t budget = kFlipPairTests;
         std::vector<uint32_t> flipped_faces;
-        for (int attempt = 0; attempt < 3 && !pairs.empty(); ++attempt) {
+        for (int attempt = 0; attempt < 3 && !pairs.empty() && budget > 0; ++attempt) {
           bool any = false;
           for (const auto& [f0, g0] : std::vector<std::pair<uint32_t, uint32_t>>(pairs)) {
             std::vector<uint32_t> seeds;
@@ -618,6 +623,12 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
             for (uint32_t v : around.vertices) for_each_fan_corner(md.ct, v, [&](uint32_t c) { region.push_back(face_of(c)); });
             std::sort(region.begin(), region.end());
             region.erase(std::unique(region.begin(), region.end()), region.end());
+            const std::size_t cost = 7 * (region.size() * (region.size() - 1) / 2);  // one count + up to six trials
+            if (cost > budget) {
+              budget = 0;
+              break;
+            }
+            budget -= cost;
             std::size_t base = local_count(region);
             for (uint32_t face : {f0, g0})
               for (uint32_t k = 0; k < 3 && base > 0; ++k) {
