@@ -33,6 +33,18 @@ float round_up(double v) {
   return static_cast<double>(f) < v ? std::nextafter(f, std::numeric_limits<float>::infinity()) : f;
 }
 
+// One float step outward, never to a denormal: Embree's build threads flush denormals to zero,
+// so a box of one point at the frame's origin (a mesh whose vertices all coincide, a fuzz find)
+// kept zero extent and tripped an assertion in Embree's builder.
+float step_down(float f) {
+  const float g = std::nextafter(f, -INFINITY);
+  return std::abs(g) < std::numeric_limits<float>::min() ? -std::numeric_limits<float>::min() : g;
+}
+float step_up(float f) {
+  const float g = std::nextafter(f, INFINITY);
+  return std::abs(g) < std::numeric_limits<float>::min() ? std::numeric_limits<float>::min() : g;
+}
+
 void bounds_callback(const RTCBoundsFunctionArguments* args) {
   const auto* src = static_cast<const BoxSource*>(args->geometryUserPtr);
   const MeshView& m = *src->mesh;
@@ -45,12 +57,12 @@ void bounds_callback(const RTCBoundsFunctionArguments* args) {
   }
   // One extra float step outward covers the rounding of the origin subtraction above.
   RTCBounds* b = args->bounds_o;
-  b->lower_x = std::nextafter(round_down(lo[0]), -INFINITY);
-  b->lower_y = std::nextafter(round_down(lo[1]), -INFINITY);
-  b->lower_z = std::nextafter(round_down(lo[2]), -INFINITY);
-  b->upper_x = std::nextafter(round_up(hi[0]), INFINITY);
-  b->upper_y = std::nextafter(round_up(hi[1]), INFINITY);
-  b->upper_z = std::nextafter(round_up(hi[2]), INFINITY);
+  b->lower_x = step_down(round_down(lo[0]));
+  b->lower_y = step_down(round_down(lo[1]));
+  b->lower_z = step_down(round_down(lo[2]));
+  b->upper_x = step_up(round_up(hi[0]));
+  b->upper_y = step_up(round_up(hi[1]));
+  b->upper_z = step_up(round_up(hi[2]));
 }
 
 struct DeviceScene {
