@@ -34,7 +34,8 @@ usage() {
   exit 2
 }
 
-is_name() { names | grep -qx -- "$1"; }
+# Not grep -q: it exits at the first match, names() then dies of SIGPIPE and pipefail fails the check.
+is_name() { names | grep -x -- "$1" >/dev/null; }
 
 build() {
   "$ROOT/scripts/setup.sh" --fuzz >/dev/null
