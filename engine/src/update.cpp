@@ -609,7 +609,7 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
         // Each flip trial recounts the pairs of its region, so the pass is bounded by a budget of
         // pair tests (a fuzzed update with thousands of intersecting pairs spent seconds here on
         // a 300-triangle mesh); what it leaves is reported as remaining pairs.
-        constexpr std::size_t kFlipPairTests = 4'000'000;
+        constexpr std::size_t kFlipPairTests = 1'000'000;  // ~180 pairs' regions of 40 faces; ~0.1 s
         std::size_t budget = kFlipPairTests;
         std::vector<uint32_t> flipped_faces;
         for (int attempt = 0; attempt < 3 && !pairs.empty() && budget > 0; ++attempt) {
