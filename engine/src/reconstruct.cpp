@@ -197,6 +197,10 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
   locked.assign(m.num_vertices(), 0);
   clock.stage("features", 0.6);
 
+  // The input's closest-point index: the remesh projects onto it and the report measures the
+  // output against it, so it is built once for both.
+  const Scene target(in);
+
   // 3. Remesh: tangential relaxation with projection back onto the input, and flips toward
   // valence 6, features locked.
   {
@@ -222,7 +226,6 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     // Border vertices stay too.
     for (uint32_t c = 0; c < ct.edge_status.size(); ++c)
       if (ct.edge_status[c] != EdgeStatus::manifold) locked[m.tri[next_corner(c)]] = locked[m.tri[prev_corner(c)]] = 1;
-    const Scene target(in);
     std::vector<uint32_t> free;
     for (uint32_t v = 0; v < m.num_vertices(); ++v)
       if (!locked[v]) free.push_back(v);
@@ -429,7 +432,7 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
 
   // 4. Report.
   {
-    const Scene out_scene(view(m)), in_scene(in);
+    const Scene out_scene(view(m));
     std::vector<double> x, y, z;
     samples(input, x, y, z);
     std::vector<SurfacePoint> a(x.size());
@@ -462,7 +465,7 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     }
     samples(m, x, y, z);
     std::vector<SurfacePoint> b(x.size());
-    in_scene.closest_points(in, x, y, z, b);
+    target.closest_points(in, x, y, z, b);
     const auto far_b = far_from_features(x, y, z);
     for (std::size_t i = 0; i < b.size(); ++i) {
       rep.hausdorff_output_to_input = std::max(rep.hausdorff_output_to_input, b[i].distance);
