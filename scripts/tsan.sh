@@ -8,7 +8,7 @@
 # TBB and Embree come from Debian and are not instrumented: TSan cannot see the synchronisation
 # of their joins. So the tsan build holds TBB to one thread (tests/tsan/serial_tbb.cpp, linked into
 # lode and the tests only there) and checks what the tests are about: separate models and handles
-# used from separate threads at once. tests/tsan.supp lists what remains inside those libraries;
+# used from separate threads at once. tests/tsan.supp names what remains inside Embree;
 # nothing in Lode's own code is suppressed. Not part of scripts/test.sh (CI time).
 set -euo pipefail
 cd "$(dirname "$0")/.."
