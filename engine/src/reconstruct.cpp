@@ -197,9 +197,21 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
   locked.assign(m.num_vertices(), 0);
   clock.stage("features", 0.6);
 
-  // The input's closest-point index: the remesh projects onto it and the report measures the
-  // output against it, so it is built once for both.
+  // The input's closest-point index and the feature segments' grid: the remesh projects onto
+  // the one and locks vertices on the other, the report measures against both, so each is built
+  // once.
   const Scene target(in);
+  std::vector<std::array<double, 3>> seg_a, seg_b;
+  for (std::size_t l = 0; l < si.lines.num_polylines(); ++l) {
+    const uint32_t s0 = si.lines.start[l], e0 = si.lines.start[l + 1];
+    const uint32_t segs = si.lines.closed[l] ? e0 - s0 : e0 - s0 - 1;
+    for (uint32_t k = 0; k < segs; ++k) {
+      const uint32_t a = s0 + k, b = s0 + (k + 1) % (e0 - s0);
+      seg_a.push_back({si.lines.x[a], si.lines.y[a], si.lines.z[a]});
+      seg_b.push_back({si.lines.x[b], si.lines.y[b], si.lines.z[b]});
+    }
+  }
+  const SegmentGrid segments(seg_a, seg_b, 2 * p.edge);
 
   // 3. Remesh: tangential relaxation with projection back onto the input, and flips toward
   // valence 6, features locked.
@@ -207,18 +219,6 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     CornerTable ct = build_corner_table(m.tri, m.num_vertices());
     // Lock feature vertices: every vertex within 1e-9 of a snapped feature segment, found as
     // those the snap placed exactly (their distance to the input's feature edges is ~0).
-    // The feature segments, for point-to-line distances.
-    std::vector<std::array<double, 3>> seg_a, seg_b;
-    for (std::size_t l = 0; l < si.lines.num_polylines(); ++l) {
-      const uint32_t s0 = si.lines.start[l], e0 = si.lines.start[l + 1];
-      const uint32_t segs = si.lines.closed[l] ? e0 - s0 : e0 - s0 - 1;
-      for (uint32_t k = 0; k < segs; ++k) {
-        const uint32_t a = s0 + k, b = s0 + (k + 1) % (e0 - s0);
-        seg_a.push_back({si.lines.x[a], si.lines.y[a], si.lines.z[a]});
-        seg_b.push_back({si.lines.x[b], si.lines.y[b], si.lines.z[b]});
-      }
-    }
-    const SegmentGrid segments(seg_a, seg_b, 2 * p.edge);
     const double on_line = 1e-7 * diag;
     if (segments.size() > 0)
       for (std::size_t v = 0; v < m.num_vertices(); ++v)
@@ -438,22 +438,11 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     std::vector<SurfacePoint> a(x.size());
     out_scene.closest_points(view(m), x, y, z, a);
     // Distance of each sample to the nearest feature line, to report the error away from them.
-    std::vector<std::array<double, 3>> fa, fb;
-    for (std::size_t l = 0; l < si.lines.num_polylines(); ++l) {
-      const uint32_t s0 = si.lines.start[l], e0 = si.lines.start[l + 1];
-      const uint32_t segs = si.lines.closed[l] ? e0 - s0 : e0 - s0 - 1;
-      for (uint32_t k = 0; k < segs; ++k) {
-        const uint32_t i0 = s0 + k, i1 = s0 + (k + 1) % (e0 - s0);
-        fa.push_back({si.lines.x[i0], si.lines.y[i0], si.lines.z[i0]});
-        fb.push_back({si.lines.x[i1], si.lines.y[i1], si.lines.z[i1]});
-      }
-    }
-    const SegmentGrid fgrid(fa, fb, 2 * p.edge);
     auto far_from_features = [&](const std::vector<double>& qx, const std::vector<double>& qy, const std::vector<double>& qz) {
       std::vector<uint8_t> far(qx.size(), 1);
-      if (fgrid.size() == 0) return far;
+      if (segments.size() == 0) return far;
       for (std::size_t i = 0; i < qx.size(); ++i)
-        far[i] = std::isinf(fgrid.distance({qx[i], qy[i], qz[i]}, 2 * p.edge)) ? 1 : 0;
+        far[i] = std::isinf(segments.distance({qx[i], qy[i], qz[i]}, 2 * p.edge)) ? 1 : 0;
       return far;
     };
     const auto far_a = far_from_features(x, y, z);

@@ -165,8 +165,8 @@ FieldSurface level_set_surface(const MeshView& m, const std::array<double, 3>& o
       }
     }
   });
-  for (std::size_t i = 0; i < inside.size(); ++i) out.winding_evaluations += evaluated[i];
-  for (std::size_t i = 0; i < inside.size(); ++i) out.inside_voxels += inside[i], out.active_voxels += active[i];
+  for (std::size_t i = 0; i < inside.size(); ++i)
+    out.inside_voxels += inside[i], out.active_voxels += active[i], out.winding_evaluations += evaluated[i];
   grid->setGridClass(openvdb::GRID_LEVEL_SET);
   // The background beyond the band was "outside" everywhere; inside the body it must be inside.
   openvdb::tools::signedFloodFill(grid->tree());
