@@ -15,18 +15,6 @@ using namespace lode;
 
 namespace {
 
-// The generated control lines of the acceptance case, on the surface (offset 0).
-Polylines lock_lines(std::size_t triangles) {
-  GenerateParams g;
-  g.triangles = triangles;
-  GenerateLinesParams l;
-  l.sections = 2;
-  l.open_lines = 6;
-  l.crossing_pairs = 1;
-  l.offset = 0.0;
-  return generate_control_lines(g, l);
-}
-
 void report(benchmark::State& state, const SimplifyReport& r) {
   state.counters["faces_in"] = static_cast<double>(r.input_faces);
   state.counters["faces_out"] = static_cast<double>(r.output_faces);
@@ -47,7 +35,7 @@ static void BM_Simplify(benchmark::State& state) {
   const Mesh& m = bench::orebody(tris);
   SimplifyParams p;
   p.target_faces = tris / 10;
-  p.lock_lines = lock_lines(tris);
+  p.lock_lines = bench::acceptance_lines(tris, 0.0);
   p.lock_distance = 3.0;
   SimplifyReport rep;
   for (auto _ : state) {

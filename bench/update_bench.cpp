@@ -23,18 +23,6 @@ using namespace lode;
 
 namespace {
 
-// The acceptance case: 2 section loops, 6 open lines, one crossing pair, 5 m outside.
-Polylines acceptance_lines(std::size_t triangles) {
-  GenerateParams g;
-  g.triangles = triangles;
-  GenerateLinesParams l;
-  l.sections = 2;
-  l.open_lines = 6;
-  l.crossing_pairs = 1;
-  l.offset = 5.0;
-  return generate_control_lines(g, l);
-}
-
 constexpr uint32_t kAcceptanceRings = 7;
 
 }  // namespace
@@ -43,7 +31,7 @@ constexpr uint32_t kAcceptanceRings = 7;
 static void BM_ModelUpdate(benchmark::State& state) {
   const auto tris = static_cast<std::size_t>(state.range(0));
   const Mesh& m = bench::orebody(tris);
-  const Polylines lines = acceptance_lines(tris);
+  const Polylines lines = bench::acceptance_lines(tris, 5.0);
   UpdateParams p;
   p.rings = kAcceptanceRings;
   UpdateReport rep;
@@ -65,7 +53,7 @@ BENCHMARK(BM_ModelUpdate)->Apply(bench::sizes)->Unit(benchmark::kMillisecond)->U
 // The whole `lode update` work: read binary PLY, build the model, update, write binary PLY.
 static void BM_UpdateCommand(benchmark::State& state) {
   const Mesh& m = bench::orebody(1000000);
-  const Polylines lines = acceptance_lines(1000000);
+  const Polylines lines = bench::acceptance_lines(1000000, 5.0);
   const auto dir = std::filesystem::temp_directory_path() / "lode-bench-update";
   std::filesystem::create_directories(dir);
   io::write_mesh(m, dir / "in.ply");

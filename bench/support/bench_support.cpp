@@ -223,6 +223,17 @@ std::size_t peak_rss_bytes() {
   return 0;
 }
 
+Polylines acceptance_lines(std::size_t triangles, double offset) {
+  GenerateParams g;
+  g.triangles = triangles;
+  GenerateLinesParams l;
+  l.sections = 2;
+  l.open_lines = 6;
+  l.crossing_pairs = 1;
+  l.offset = offset;
+  return generate_control_lines(g, l);
+}
+
 UpdateReport time_resident_updates(benchmark::State& state, const Mesh& m, const Polylines& line) {
   UpdateReport rep;
   std::optional<Model> model;

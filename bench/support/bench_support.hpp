@@ -67,6 +67,10 @@ DeformCase deform_case(const Mesh& m, uint32_t rings, double half_length = 300, 
 /// for 60 points) whatever the model size. More points, a proportionally larger ROI.
 Polylines fixed_roi_line(const Mesh& m, std::size_t points, double offset);
 
+/// The update issue's acceptance lines on the generated orebody of `triangles` faces: 2 section
+/// loops, 6 open lines and one crossing pair, `offset` model units outside the surface (0: on it).
+Polylines acceptance_lines(std::size_t triangles, double offset);
+
 /// Times resident updates alone: each iteration builds a fresh lode::Model of `m` outside the
 /// timing (so every update starts from the same model) and times `update(line)`. Sets the
 /// roi_vertices and valid counters; returns the last report for stage counters.
