@@ -232,7 +232,6 @@ class Grid {
     h = std::max({std::isfinite(h) ? h : 0.0, 4 * margin, extent / static_cast<double>(kCellMax - 2)});
     if (!(h > 0)) h = 1;
     h_ = h;
-    inv_h_ = 1 / h;
     // Long segments cost entries in proportion to length / h; grow the cells while that
     // dominates, which bounds the entries by a multiple of the segment count.
     // The count is an upper bound from each segment's length and box, cheaper than visiting.
@@ -251,7 +250,6 @@ class Grid {
           [](std::size_t x, std::size_t y) { return x + y; });
       if (count <= 16 * ns + 1024) break;
       h_ *= 2;
-      inv_h_ = 1 / h_;
     }
   }
 
@@ -302,7 +300,10 @@ class Grid {
 
   [[nodiscard]] uint32_t cell(double v, double lo) const {
     // One mapping for counting and for filling: any monotone one keeps the search complete.
-    const double c = std::floor((v - lo) * inv_h_);
+    // A division, not a product with 1 / h: fuzzing found (tests/data/fuzz_regressions/preprocess/
+    // preprocess-timeout-candidate-pairs) that a denormal h makes 1 / h infinite, every cell
+    // index 0 or kCellMax, and a single segment visit 2^63 cells.
+    const double c = std::floor((v - lo) / h_);
     if (!(c > 0)) return 0;
     return c < kCellMax ? static_cast<uint32_t>(c) : kCellMax;
   }
@@ -310,7 +311,7 @@ class Grid {
   const Topology& topo_;
   Vec3d origin_;
   double margin_;
-  double h_ = 1, inv_h_ = 1;
+  double h_ = 1;
   Vec3d gmin_{0, 0, 0};
   std::vector<Vec3d> lo_, hi_;
   std::vector<uint8_t> ok_;
