@@ -319,7 +319,7 @@ TEST(AdversarialFiles, InterruptedRunLeavesNothing) {
     // 130: our handler stopped the run at a stage boundary; 128 + signal: the signal came before
     // main() installed it (a loaded machine) and killed the process outright. Either way, no file.
     EXPECT_TRUE(r.exit_code == 130 || r.exit_code == 128 + sig) << r.exit_code << " " << r.err;
-    EXPECT_FALSE(std::filesystem::exists(tmp / "out.ply"));
+    EXPECT_FALSE(std::filesystem::exists(tmp / "out.ply")) << r.exit_code << " " << r.err;
   }
   std::size_t files = 0;
   for (const auto& e : std::filesystem::directory_iterator(tmp.path())) files += e.is_regular_file() ? 1 : 0;

@@ -26,6 +26,9 @@ int main(int argc, char** argv) {
   using namespace lode::cli;
   struct sigaction sa {};
   sa.sa_handler = on_signal;
+  // SA_RESTART: the handler only raises the flag, so a read, write or wait it lands in must
+  // carry on (a reader would otherwise see EINTR as an I/O error and exit 2, not 130).
+  sa.sa_flags = SA_RESTART;
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
@@ -59,8 +62,11 @@ int main(int argc, char** argv) {
   for (const Command& c : commands) {
     if (!c.app->parsed()) continue;
     try {
+      // A signal that comes after a command finished cleanly interrupted nothing (its outputs are
+      // whole, written atomically): the run says 0, not 130. A failed run that was signalled
+      // (a batch with cancelled jobs) says 130.
       const int code = c.run();
-      return g_interrupted.load() ? kExitInterrupted : code;
+      return code != 0 && g_interrupted.load() ? kExitInterrupted : code;
     } catch (const lode::Cancelled& e) {
       std::cerr << "lode " << c.app->get_name() << ": interrupted; nothing was written\n";
       return kExitInterrupted;

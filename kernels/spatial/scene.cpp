@@ -81,6 +81,12 @@ void dead_filter(const RTCFilterFunctionNArguments* args) {
   }
 }
 
+void share_faces(RTCGeometry g, const MeshView& mesh) {
+  // Embree never writes an index buffer; its API takes a non-const pointer regardless.
+  rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, const_cast<uint32_t*>(mesh.tri.data()), 0,
+                             3 * sizeof(uint32_t), mesh.num_faces());
+}
+
 RTCGeometry make_triangles(Scene::Impl& s, const MeshView& mesh, std::span<const uint32_t> faces, bool refit) {
   // faces empty: every face of the mesh, vertices shared as they are; otherwise a compact copy
   // of just those faces and their vertices.
@@ -99,14 +105,21 @@ RTCGeometry make_triangles(Scene::Impl& s, const MeshView& mesh, std::span<const
   }
   const std::size_t nv = faces.empty() ? mesh.num_vertices() : verts.size();
   auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), nv));
-  auto* ib = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), nf));
-  if (!vb || !ib) {
+  // The base geometry reads the mesh's own face buffer instead of a copy (12 bytes a face, half
+  // the size of the input's buffers again on a 1M model). Embree reads an index buffer only when
+  // it builds or refits: the compact BVH (RTC_SCENE_FLAG_COMPACT) keeps its own vertex ids per
+  // primitive, and every build and refit below shares the buffer of the view it is given.
+  uint32_t* ib = nullptr;
+  if (faces.empty())
+    share_faces(g, mesh);
+  else
+    ib = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), nf));
+  if (!vb || (!faces.empty() && !ib) || rtcGetDeviceError(s.device) != RTC_ERROR_NONE) {
     rtcReleaseGeometry(g);
     throw std::runtime_error("Embree: out of memory for the mesh buffers");
   }
   if (faces.empty()) {
     upload_vertices(mesh, s, vb);
-    std::copy(mesh.tri.begin(), mesh.tri.end(), ib);
   } else {
     for (std::size_t i = 0; i < verts.size(); ++i) {
       const uint32_t v = verts[i];
@@ -207,6 +220,7 @@ void Scene::refit(const MeshView& mesh) {
   auto* vb = static_cast<float*>(rtcGetGeometryBufferData(s.base, RTC_BUFFER_TYPE_VERTEX, 0));
   upload_vertices(mesh, s, vb);
   rtcUpdateGeometryBuffer(s.base, RTC_BUFFER_TYPE_VERTEX, 0);
+  share_faces(s.base, mesh);  // the refit reads the faces: from this view, which may have moved
   rtcCommitGeometry(s.base);
   rtcCommitScene(s.scene);
 }

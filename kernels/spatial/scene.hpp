@@ -4,7 +4,8 @@
 // every answer is then recomputed in double precision on the world-coordinate mesh, so the
 // float frame never limits the accuracy of a result.
 //
-// Queries take the MeshView the scene was built from (the scene does not own the mesh) and
+// Queries take the MeshView the scene was built from (the scene does not own the mesh: it
+// reads the view's face buffer in place, but only while it builds or refits) and
 // run in parallel with oneTBB; each query's answer depends only on its input (ties between
 // equally distant faces go to the lower face id), so batches are deterministic.
 #pragma once
