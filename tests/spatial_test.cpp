@@ -9,6 +9,7 @@
 #include "engine/src/mesh_view.hpp"
 #include "kernels/geometry/closest_point.hpp"
 #include "kernels/geometry/measures.hpp"
+#include "kernels/geometry/tri_tri_intersect.hpp"
 #include "kernels/spatial/scene.hpp"
 #include "kernels/spatial/self_intersection.hpp"
 #include "lode/generate.hpp"
@@ -165,6 +166,73 @@ TEST(SelfIntersection, FindsCrossingBoxesAndFolds) {
   for (std::size_t i = 0; i < d.num_vertices(); ++i) c.add_vertex(d.x[i], d.y[i], d.z[i]);
   for (uint32_t t : d.tri) c.tri.push_back(t + off2);
   EXPECT_FALSE(self_intersections(view(c)).empty());
+}
+
+// Every improper pair by brute force: all face pairs whose double boxes overlap, decided exactly.
+static std::vector<std::pair<uint32_t, uint32_t>> brute_force_pairs(const Mesh& m) {
+  const std::size_t nf = m.num_faces();
+  std::vector<std::array<double, 6>> box(nf);
+  for (std::size_t f = 0; f < nf; ++f) {
+    box[f] = {INFINITY, INFINITY, INFINITY, -INFINITY, -INFINITY, -INFINITY};
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t v = m.tri[3 * f + k];
+      const double p[3] = {m.x[v], m.y[v], m.z[v]};
+      for (int a = 0; a < 3; ++a) box[f][a] = std::min(box[f][a], p[a]), box[f][a + 3] = std::max(box[f][a + 3], p[a]);
+    }
+  }
+  std::vector<std::pair<uint32_t, uint32_t>> out;
+  for (uint32_t f = 0; f < nf; ++f)
+    for (uint32_t g = f + 1; g < nf; ++g) {
+      bool apart = false;
+      for (int a = 0; a < 3 && !apart; ++a) apart = box[f][a + 3] < box[g][a] || box[g][a + 3] < box[f][a];
+      if (apart) continue;
+      Vec3d tf[3], tg[3];
+      uint32_t vf[3], vg[3];
+      for (int k = 0; k < 3; ++k) {
+        vf[k] = m.tri[3 * f + k], vg[k] = m.tri[3 * g + k];
+        tf[k] = {m.x[vf[k]], m.y[vf[k]], m.z[vf[k]]};
+        tg[k] = {m.x[vg[k]], m.y[vg[k]], m.z[vg[k]]};
+      }
+      if (faces_intersect_improperly(tf, vf, tg, vg)) out.emplace_back(f, g);
+    }
+  return out;
+}
+
+// The whole-mesh check skips the pairs around vertices whose fan it certifies free of
+// self-intersection; these meshes fold fans (vertices pushed through the surface, dents, spikes),
+// pinch a vertex and duplicate faces at mine coordinates, and the check must still find exactly
+// the pairs the brute force finds.
+TEST(SelfIntersection, FoldedFansMatchBruteForce) {
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 6; ++trial) {
+    Mesh m = generate_orebody({.seed = static_cast<uint64_t>(20 + trial), .triangles = 2500});
+    const double edge = mean_edge_length(view(m));
+    std::uniform_int_distribution<std::size_t> pick(0, m.num_vertices() - 1);
+    std::normal_distribution<double> push(0.0, (0.5 + trial) * edge);
+    for (int i = 0; i < 10 + 10 * trial; ++i) {
+      const std::size_t v = pick(rng);
+      m.x[v] += push(rng), m.y[v] += push(rng), m.z[v] += push(rng);
+    }
+    if (trial % 2 == 1) m.add_face(m.tri[0], m.tri[1], m.tri[2]);  // a duplicate face
+    if (trial % 3 == 2) {
+      // Pinch: a second fan glued at one vertex (a closed tetrahedron sharing vertex 0).
+      const uint32_t s = m.tri[0], base = static_cast<uint32_t>(m.num_vertices());
+      m.add_vertex(m.x[s] + edge, m.y[s], m.z[s] + 0.2 * edge);
+      m.add_vertex(m.x[s], m.y[s] + edge, m.z[s] + 0.2 * edge);
+      m.add_vertex(m.x[s] - edge, m.y[s] - edge, m.z[s] + 0.2 * edge);
+      m.add_face(s, base, base + 1), m.add_face(s, base + 1, base + 2), m.add_face(s, base + 2, base);
+      m.add_face(base, base + 2, base + 1);
+    }
+    const auto expected = brute_force_pairs(m);
+    EXPECT_EQ(self_intersections(view(m)), expected) << "trial " << trial;
+    if (trial >= 2) {
+      EXPECT_FALSE(expected.empty()) << "trial " << trial << " should fold something";
+    }
+  }
+  // The clean lens: nothing found (and nothing by brute force either).
+  const Mesh clean = generate_orebody({.seed = 3, .triangles = 2500});
+  EXPECT_TRUE(brute_force_pairs(clean).empty());
+  EXPECT_TRUE(self_intersections(view(clean)).empty());
 }
 
 TEST(Scene, PatchedIndexAnswersLikeAFreshOne) {

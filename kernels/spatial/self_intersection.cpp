@@ -12,6 +12,7 @@
 
 #include "kernels/core/parallel.hpp"
 #include "kernels/geometry/measures.hpp"
+#include "kernels/geometry/predicates.hpp"
 #include "kernels/geometry/tri_tri_intersect.hpp"
 
 namespace lode::kernels {
@@ -99,9 +100,16 @@ struct CollideState {
   std::size_t max_pairs;
   bool self = true;                         // one scene against itself
   std::vector<uint8_t> near_in_subset;      // subset mode: second-scene primitive is also in the subset
+  std::vector<uint8_t> certified;           // per vertex (whole-mesh mode): fan certified, see certified_fans
 };
 
 bool skipped(const CollideState& st, uint32_t f) { return !st.skip.empty() && st.skip[f]; }
+
+bool shares_certified_vertex(const std::vector<uint8_t>& certified, const uint32_t vf[3], const uint32_t vg[3]) {
+  for (int i = 0; i < 3; ++i)
+    if (certified[vf[i]] && (vf[i] == vg[0] || vf[i] == vg[1] || vf[i] == vg[2])) return true;
+  return false;
+}
 
 void collide_callback(void* user, RTCCollision* collisions, unsigned int n) {
   auto* st = static_cast<CollideState*>(user);
@@ -117,11 +125,12 @@ void collide_callback(void* user, RTCCollision* collisions, unsigned int n) {
     if (!st->self && st->near_in_subset[collisions[i].primID1] && g < f) continue;
     if (f > g) std::swap(f, g);
     if (skipped(*st, f) || skipped(*st, g)) continue;
-    Vec3d tf[3], tg[3];
     uint32_t vf[3], vg[3];
+    for (int k = 0; k < 3; ++k) vf[k] = m.tri[3 * f + k], vg[k] = m.tri[3 * g + k];
+    // Before any coordinate is loaded: most candidates are neighbours around a certified fan.
+    if (!st->certified.empty() && shares_certified_vertex(st->certified, vf, vg)) continue;
+    Vec3d tf[3], tg[3];
     for (int k = 0; k < 3; ++k) {
-      vf[k] = m.tri[3 * f + k];
-      vg[k] = m.tri[3 * g + k];
       tf[k] = {m.x[vf[k]], m.y[vf[k]], m.z[vf[k]]};
       tg[k] = {m.x[vg[k]], m.y[vg[k]], m.z[vg[k]]};
     }
@@ -175,6 +184,79 @@ std::vector<uint32_t> faces_near(const MeshView& m, std::span<const uint32_t> su
   return out;
 }
 
+// Vertices whose fan is certified free of self-intersection, so that no pair of faces sharing
+// one of them needs the exact test (they are most of the candidates: every face collides with
+// the dozen faces around its corners). The certificate, exact: the faces at s form one closed
+// cycle (each neighbour follows s in exactly one face and precedes it in exactly one), and,
+// dropping the coordinate axis closest to their mean normal, every face (s, a, b) projects to a
+// triangle of one orientation and the projected sectors cover a ray from s exactly once. Then
+// the sectors tile the plane around s without overlapping, so two faces of the fan can meet
+// only where their projections do, which is at s or along a shared edge, where each projection
+// is one-to-one: they meet at s or along that edge and nowhere else (a proper contact).
+// Orientations are orient2d on the dropped coordinates (exact); the ray test compares raw
+// coordinates. A fan that fails any part is simply not certified: its pairs get the exact test.
+std::vector<uint8_t> certified_fans(const MeshView& m) {
+  const std::size_t nv = m.num_vertices(), nf = m.num_faces();
+  std::vector<uint32_t> start(nv + 1, 0);
+  for (const uint32_t v : m.tri) ++start[v + 1];
+  for (std::size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+  std::vector<uint32_t> corner(3 * nf), fill(start.begin(), start.end() - 1);
+  for (std::size_t c = 0; c < 3 * nf; ++c) corner[fill[m.tri[c]]++] = static_cast<uint32_t>(c);
+  std::vector<uint8_t> ok(nv, 0);
+  constexpr uint32_t kMaxFan = 24;
+  parallel_blocks(nv, 8192, [&](std::size_t lo, std::size_t hi) {
+    uint32_t na[kMaxFan], nb[kMaxFan];
+    for (std::size_t v = lo; v < hi; ++v) {
+      const uint32_t k = start[v + 1] - start[v];
+      if (k < 3 || k > kMaxFan) continue;
+      for (uint32_t i = 0; i < k; ++i) {
+        const uint32_t c = corner[start[v] + i], f = c / 3, j = c % 3;
+        na[i] = m.tri[3 * f + (j + 1) % 3];
+        nb[i] = m.tri[3 * f + (j + 2) % 3];
+      }
+      // One closed cycle of distinct neighbours: each a once, each b once, {a} = {b}.
+      bool chain = true;
+      for (uint32_t i = 0; i < k && chain; ++i) {
+        uint32_t as_b = 0;
+        for (uint32_t j = 0; j < k; ++j) {
+          if (j != i && na[j] == na[i]) chain = false;
+          as_b += nb[j] == na[i] ? 1 : 0;
+        }
+        chain = chain && as_b == 1 && na[i] != v && nb[i] != v;
+      }
+      if (!chain) continue;
+      const double s[3] = {m.x[v], m.y[v], m.z[v]};
+      double n[3] = {0, 0, 0};
+      for (uint32_t i = 0; i < k; ++i) {
+        const double a[3] = {m.x[na[i]] - s[0], m.y[na[i]] - s[1], m.z[na[i]] - s[2]};
+        const double b[3] = {m.x[nb[i]] - s[0], m.y[nb[i]] - s[1], m.z[nb[i]] - s[2]};
+        n[0] += a[1] * b[2] - a[2] * b[1];
+        n[1] += a[2] * b[0] - a[0] * b[2];
+        n[2] += a[0] * b[1] - a[1] * b[0];
+      }
+      const int d = std::fabs(n[0]) >= std::fabs(n[1]) ? (std::fabs(n[0]) >= std::fabs(n[2]) ? 0 : 2)
+                                                        : (std::fabs(n[1]) >= std::fabs(n[2]) ? 1 : 2);
+      const std::span<const double> cu = d == 0 ? m.y : (d == 1 ? m.z : m.x);
+      const std::span<const double> cv = d == 0 ? m.z : (d == 1 ? m.x : m.y);
+      const double su = cu[v], sv = cv[v];
+      int sign = 0;
+      uint32_t cover = 0;
+      bool good = true;
+      for (uint32_t i = 0; i < k && good; ++i) {
+        const int o = orient2d(su, sv, cu[na[i]], cv[na[i]], cu[nb[i]], cv[nb[i]]);
+        if (o == 0 || (sign != 0 && o != sign)) good = false;
+        sign = o;
+        // The counter-clockwise sector from p to q (less than a half turn) holds the ray from s
+        // along +u, half-open at q, when p is on or below the line v = sv and q strictly above.
+        const uint32_t p = o > 0 ? na[i] : nb[i], q = o > 0 ? nb[i] : na[i];
+        cover += cv[p] <= sv && cv[q] > sv ? 1 : 0;
+      }
+      ok[v] = good && cover == 1 ? 1 : 0;
+    }
+  });
+  return ok;
+}
+
 std::vector<std::pair<uint32_t, uint32_t>> run(const MeshView& mesh, std::span<const uint32_t> subset, bool use_subset,
                                                const SelfIntersectionOptions& options) {
   std::vector<std::pair<uint32_t, uint32_t>> pairs;
@@ -194,7 +276,8 @@ std::vector<std::pair<uint32_t, uint32_t>> run(const MeshView& mesh, std::span<c
   }
   ds.b = box_scene(ds.device, all, use_subset ? near.size() : mesh.num_faces());
   ds.a = use_subset ? box_scene(ds.device, part, subset.size()) : nullptr;
-  CollideState st{&mesh, use_subset ? &part : &all, &all, options.skip_face, {}, {}, options.max_pairs, !use_subset, {}};
+  CollideState st{&mesh, use_subset ? &part : &all, &all, options.skip_face, {}, {}, options.max_pairs, !use_subset, {}, {}};
+  if (!use_subset) st.certified = certified_fans(mesh);
   if (use_subset) {
     // Both lists are increasing: mark the neighbourhood entries that are subset faces.
     st.near_in_subset.assign(near.size(), 0);
