@@ -26,6 +26,9 @@ struct ModelAccess {
   /// Transactional: on any exception the model is unchanged.
   static void apply(Model& model, const kernels::ControlPolylines& cl, const UpdateParams& params,
                     const ApplyOptions& opts, UpdateReport& rep, StageClock& clock, bool input_closed);
+  /// A model for one job (snap): its spatial index is built for speed of building rather than
+  /// of querying (kernels::SceneBuild::fast_build), as the job asks it few questions.
+  static Model one_shot(Mesh mesh);
   static Mesh& mesh(Model& model);
   static double mean_edge(const Model& model);
   static bool closed(const Model& model);

@@ -90,7 +90,7 @@ SnapResult snap(const Mesh& mesh, const SnapInput& in, const SnapParams& params)
   rep.input_faces = mesh.num_faces();
   rep.points = np, rep.lines = nl, rep.boundaries = nb;
 
-  Model model(mesh);
+  Model model = ModelAccess::one_shot(mesh);
   const double edge = ModelAccess::mean_edge(model);
   rep.tolerance = params.tolerance < 0 ? 0.5 * edge : params.tolerance;
   const std::size_t faces_before = ModelAccess::mesh(model).num_faces();

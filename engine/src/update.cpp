@@ -129,7 +129,9 @@ Where locate(const ControlPolylines& cl, uint32_t i) {
 
 }  // namespace
 
-Model::Model(Mesh mesh) : impl_(std::make_unique<Impl>()) {
+Model::Model(Mesh mesh) : Model(std::move(mesh), false) {}
+
+Model::Model(Mesh mesh, bool one_shot) : impl_(std::make_unique<Impl>()) {
   validate_mesh(mesh);
   if (mesh.num_faces() == 0) throw InvalidInput("mesh: no triangles");
   impl_->mesh = std::move(mesh);
@@ -155,7 +157,7 @@ Model::Model(Mesh mesh) : impl_(std::make_unique<Impl>()) {
   m.ct.opp.reserve(m.ct.opp.size() + 3 * extra_f);
   m.ct.edge_status.reserve(m.ct.edge_status.size() + 3 * extra_f);
   m.mark.assign(m.mesh.num_vertices() + extra_v, 0);
-  m.scene = std::make_unique<Scene>(view(m.mesh));
+  m.scene = std::make_unique<Scene>(view(m.mesh), one_shot ? SceneBuild::fast_build : SceneBuild::balanced);
   m.mean_edge = mean_edge_length(view(m.mesh));
   const Box3 box = face_bounding_box(view(m.mesh));
   m.diagonal = box.diagonal();
@@ -693,6 +695,7 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
   clock.finish();
 }
 
+Model ModelAccess::one_shot(Mesh mesh) { return Model(std::move(mesh), true); }
 Mesh& ModelAccess::mesh(Model& model) { return model.impl_->mesh; }
 double ModelAccess::mean_edge(const Model& model) { return model.impl_->mean_edge; }
 bool ModelAccess::closed(const Model& model) { return model.impl_->border_corners == 0; }

@@ -143,7 +143,8 @@ void build_all(Scene::Impl& s, const MeshView& mesh) {
   if (s.scene) rtcReleaseScene(s.scene);
   s.scene = rtcNewScene(s.device);
   rtcSetSceneFlags(s.scene, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_COMPACT);
-  rtcSetSceneBuildQuality(s.scene, RTC_BUILD_QUALITY_MEDIUM);
+  const bool balanced = s.build == SceneBuild::balanced;
+  rtcSetSceneBuildQuality(s.scene, balanced ? RTC_BUILD_QUALITY_MEDIUM : RTC_BUILD_QUALITY_LOW);
   s.base = nullptr;
   s.num_faces = s.base_faces = mesh.num_faces();
   s.base_vertices = mesh.num_vertices();
@@ -151,7 +152,9 @@ void build_all(Scene::Impl& s, const MeshView& mesh) {
   s.patch_faces.clear();
   s.in_patch.assign(s.num_faces, 0);
   if (s.num_faces > 0) {
-    RTCGeometry g = make_triangles(s, mesh, {}, true);
+    // A geometry built for refitting makes Embree take its SAH builder whatever the scene's
+    // quality, so the fast build gives that up (a refit then rebuilds, quickly).
+    RTCGeometry g = make_triangles(s, mesh, {}, balanced);
     rtcSetGeometryUserData(g, &s);
     rtcSetGeometryIntersectFilterFunction(g, dead_filter);
     rtcCommitGeometry(g);
@@ -165,8 +168,9 @@ void build_all(Scene::Impl& s, const MeshView& mesh) {
 
 }  // namespace
 
-Scene::Scene(const MeshView& mesh) : impl_(std::make_unique<Impl>()) {
+Scene::Scene(const MeshView& mesh, SceneBuild build) : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
+  s.build = build;
   const Box3 box = face_bounding_box(mesh);
   s.origin = box.centre();
   const double extent = std::max(box.diagonal(), 1e-30);

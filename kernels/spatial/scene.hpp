@@ -52,9 +52,15 @@ struct QueryOptions {
 
 enum class RaySense : uint8_t { both = 0, forward = 1, backward = 2 };
 
+/// How the index trees are built. `balanced`: Embree's SAH builder, refittable, ~35 bytes a
+/// face, for a model that stays resident and answers many queries. `fast_build`: the Morton
+/// builder, about 4x faster to build (6 vs 22-28 ms at 100k faces here), ~40% more memory and
+/// slower queries, for a one-shot job that asks few queries of each tree (snap).
+enum class SceneBuild : uint8_t { balanced, fast_build };
+
 class Scene {
  public:
-  explicit Scene(const MeshView& mesh);
+  explicit Scene(const MeshView& mesh, SceneBuild build = SceneBuild::balanced);
   ~Scene();
   Scene(Scene&&) noexcept;
   Scene& operator=(Scene&&) noexcept;

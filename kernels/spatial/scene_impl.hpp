@@ -20,6 +20,7 @@ struct Scene::Impl {
   RTCScene scene = nullptr;        // the faces the index was built with (base)
   RTCScene patch_scene = nullptr;  // faces changed or added since, or null
   RTCGeometry base = nullptr;
+  SceneBuild build = SceneBuild::balanced;
   std::array<double, 3> origin{0, 0, 0};
   std::size_t num_faces = 0;
   std::size_t base_faces = 0, base_vertices = 0;

@@ -139,6 +139,7 @@ class Model {
  private:
   friend struct ModelAccess;  // the engine's other pipelines (snap) drive the same machinery
   struct Impl;
+  Model(Mesh mesh, bool one_shot);  // one_shot: a spatial index fast to build (ModelAccess::one_shot)
   std::unique_ptr<Impl> impl_;
 };
 
