@@ -63,8 +63,8 @@ static void BM_UpdateCommand(benchmark::State& state) {
   double peak = 0, input_bytes = 0;
   for (auto _ : state) {
     state.PauseTiming();
-    const std::size_t base = bench::rss_bytes();
     bench::reset_peak_rss();
+    const std::size_t base = bench::rss_bytes();
     state.ResumeTiming();
     Mesh in = io::read_mesh(dir / "in.ply");
     input_bytes = static_cast<double>(in.x.size() * 3 * sizeof(double) + in.tri.size() * sizeof(uint32_t));

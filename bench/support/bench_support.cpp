@@ -1,6 +1,10 @@
 // Shared benchmark inputs; see bench_support.hpp.
 #include "support/bench_support.hpp"
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 #include <tbb/info.h>
@@ -211,6 +215,9 @@ std::size_t rss_bytes() {
 }
 
 void reset_peak_rss() {
+#if defined(__GLIBC__)
+  malloc_trim(0);
+#endif
   std::ofstream out("/proc/self/clear_refs");
   out << "5";
 }

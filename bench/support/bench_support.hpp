@@ -80,15 +80,17 @@ UpdateReport time_resident_updates(benchmark::State& state, const Mesh& m, const
 std::size_t peak_rss_bytes();
 /// Current resident set size in bytes (VmRSS).
 std::size_t rss_bytes();
-/// Resets the peak to the current size (Linux /proc/self/clear_refs "5"), so a benchmark can
-/// measure its own peak.
+/// Returns the heap's free pages to the system (glibc malloc_trim) and then resets the peak to
+/// the current size (Linux /proc/self/clear_refs "5"), so a benchmark measures its own peak.
+/// Without the trim, pages an earlier benchmark freed stay resident and the next one's peak
+/// reads low: BM_UpdateCommand read 74 MB after BM_ModelUpdate and 105 MB run alone.
 void reset_peak_rss();
 
 /// Peak memory of a region above what the process held when it began: construct, run the
 /// work, then read bytes().
 class PeakMemory {
  public:
-  PeakMemory() : base_(rss_bytes()) { reset_peak_rss(); }
+  PeakMemory() : base_((reset_peak_rss(), rss_bytes())) {}
   [[nodiscard]] double bytes() const {
     const std::size_t p = peak_rss_bytes();
     return p > base_ ? static_cast<double>(p - base_) : 0.0;
