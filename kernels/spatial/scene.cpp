@@ -358,13 +358,20 @@ void Scene::closest_points(const MeshView& mesh, std::span<const double> x, std:
       q.radius = std::isfinite(options.max_distance)
                      ? static_cast<float>(options.max_distance) * (1 + 1e-6f) + s.radius_pad
                      : std::numeric_limits<float>::infinity();
-      rtcInitPointQueryContext(&context);
-      rtcPointQuery(s.scene, &q, &context, point_query_callback, &st);
+      // The patch tree first: it holds the faces an edit changed, which is where queries after
+      // an edit tend to be (its snap measures, the next update's projection). Its answer
+      // shrinks the radius before the base tree, whose faces there are all dead, is searched;
+      // the other way round the base search widened until it met live faces beyond the edit
+      // (21 ms for 2,300 queries after a 52k-vertex update of a 1M model). The answer is the
+      // same either way: closest face, ties to the lower face id.
       if (s.patch_scene) {
         st.in_patch = true;
         rtcInitPointQueryContext(&context);
         rtcPointQuery(s.patch_scene, &q, &context, point_query_callback, &st);
+        st.in_patch = false;
       }
+      rtcInitPointQueryContext(&context);
+      rtcPointQuery(s.scene, &q, &context, point_query_callback, &st);
       if (st.best_face == kNoFace) continue;
       const double d = std::sqrt(st.best_d2);
       if (d > options.max_distance) continue;
