@@ -199,7 +199,7 @@ static std::vector<std::pair<uint32_t, uint32_t>> brute_force_pairs(const Mesh& 
 }
 
 // The whole-mesh check skips the pairs around vertices whose fan it certifies free of
-// self-intersection; these meshes fold fans (vertices pushed through the surface, dents, spikes),
+// self-intersection (kernels/spatial/fan_certificate.hpp); these meshes fold fans (vertices pushed through the surface, dents, spikes),
 // pinch a vertex and duplicate faces at mine coordinates, and the check must still find exactly
 // the pairs the brute force finds.
 TEST(SelfIntersection, FoldedFansMatchBruteForce) {
@@ -225,6 +225,17 @@ TEST(SelfIntersection, FoldedFansMatchBruteForce) {
     }
     const auto expected = brute_force_pairs(m);
     EXPECT_EQ(self_intersections(view(m)), expected) << "trial " << trial;
+    // The resident index's region check (one query per face) finds the same pairs
+    // for every face, and for a region, the pairs that touch it.
+    const Scene scene(view(m));
+    std::vector<uint32_t> all(m.num_faces()), half;
+    for (uint32_t f = 0; f < all.size(); ++f) all[f] = f;
+    for (uint32_t f = 0; f < all.size(); f += 2) half.push_back(f);
+    EXPECT_EQ(scene.intersecting_pairs(view(m), all), expected) << "trial " << trial;
+    std::vector<std::pair<uint32_t, uint32_t>> touching;
+    for (const auto& pr : expected)
+      if (pr.first % 2 == 0 || pr.second % 2 == 0) touching.push_back(pr);
+    EXPECT_EQ(scene.intersecting_pairs(view(m), half), touching) << "trial " << trial;
     if (trial >= 2) {
       EXPECT_FALSE(expected.empty()) << "trial " << trial << " should fold something";
     }

@@ -12,8 +12,8 @@
 
 #include "kernels/core/parallel.hpp"
 #include "kernels/geometry/measures.hpp"
-#include "kernels/geometry/predicates.hpp"
 #include "kernels/geometry/tri_tri_intersect.hpp"
+#include "kernels/spatial/fan_certificate.hpp"
 
 namespace lode::kernels {
 namespace {
@@ -184,17 +184,11 @@ std::vector<uint32_t> faces_near(const MeshView& m, std::span<const uint32_t> su
   return out;
 }
 
-// Vertices whose fan is certified free of self-intersection, so that no pair of faces sharing
-// one of them needs the exact test (they are most of the candidates: every face collides with
-// the dozen faces around its corners). The certificate, exact: the faces at s form one closed
-// cycle (each neighbour follows s in exactly one face and precedes it in exactly one), and,
-// dropping the coordinate axis closest to their mean normal, every face (s, a, b) projects to a
-// triangle of one orientation and the projected sectors cover a ray from s exactly once. Then
-// the sectors tile the plane around s without overlapping, so two faces of the fan can meet
-// only where their projections do, which is at s or along a shared edge, where each projection
-// is one-to-one: they meet at s or along that edge and nowhere else (a proper contact).
-// Orientations are orient2d on the dropped coordinates (exact); the ray test compares raw
-// coordinates. A fan that fails any part is simply not certified: its pairs get the exact test.
+// Per vertex: 1 when its fan is certified (kernels/spatial/fan_certificate.hpp), so no pair of
+// faces through it needs the exact test (they are most of the candidates: every face collides
+// with the dozen faces around its corners). The faces at each vertex come from a vertex ->
+// corner incidence over the whole mesh, so every face at the vertex is seen (a pinched vertex's
+// two fans fail the one-cycle condition).
 std::vector<uint8_t> certified_fans(const MeshView& m) {
   const std::size_t nv = m.num_vertices(), nf = m.num_faces();
   std::vector<uint32_t> start(nv + 1, 0);
@@ -203,55 +197,17 @@ std::vector<uint8_t> certified_fans(const MeshView& m) {
   std::vector<uint32_t> corner(3 * nf), fill(start.begin(), start.end() - 1);
   for (std::size_t c = 0; c < 3 * nf; ++c) corner[fill[m.tri[c]]++] = static_cast<uint32_t>(c);
   std::vector<uint8_t> ok(nv, 0);
-  constexpr uint32_t kMaxFan = 24;
   parallel_blocks(nv, 8192, [&](std::size_t lo, std::size_t hi) {
-    uint32_t na[kMaxFan], nb[kMaxFan];
+    uint32_t na[kMaxCertifiedFan], nb[kMaxCertifiedFan];
     for (std::size_t v = lo; v < hi; ++v) {
       const uint32_t k = start[v + 1] - start[v];
-      if (k < 3 || k > kMaxFan) continue;
+      if (k > kMaxCertifiedFan) continue;
       for (uint32_t i = 0; i < k; ++i) {
         const uint32_t c = corner[start[v] + i], f = c / 3, j = c % 3;
         na[i] = m.tri[3 * f + (j + 1) % 3];
         nb[i] = m.tri[3 * f + (j + 2) % 3];
       }
-      // One closed cycle of distinct neighbours: each a once, each b once, {a} = {b}.
-      bool chain = true;
-      for (uint32_t i = 0; i < k && chain; ++i) {
-        uint32_t as_b = 0;
-        for (uint32_t j = 0; j < k; ++j) {
-          if (j != i && na[j] == na[i]) chain = false;
-          as_b += nb[j] == na[i] ? 1 : 0;
-        }
-        chain = chain && as_b == 1 && na[i] != v && nb[i] != v;
-      }
-      if (!chain) continue;
-      const double s[3] = {m.x[v], m.y[v], m.z[v]};
-      double n[3] = {0, 0, 0};
-      for (uint32_t i = 0; i < k; ++i) {
-        const double a[3] = {m.x[na[i]] - s[0], m.y[na[i]] - s[1], m.z[na[i]] - s[2]};
-        const double b[3] = {m.x[nb[i]] - s[0], m.y[nb[i]] - s[1], m.z[nb[i]] - s[2]};
-        n[0] += a[1] * b[2] - a[2] * b[1];
-        n[1] += a[2] * b[0] - a[0] * b[2];
-        n[2] += a[0] * b[1] - a[1] * b[0];
-      }
-      const int d = std::fabs(n[0]) >= std::fabs(n[1]) ? (std::fabs(n[0]) >= std::fabs(n[2]) ? 0 : 2)
-                                                        : (std::fabs(n[1]) >= std::fabs(n[2]) ? 1 : 2);
-      const std::span<const double> cu = d == 0 ? m.y : (d == 1 ? m.z : m.x);
-      const std::span<const double> cv = d == 0 ? m.z : (d == 1 ? m.x : m.y);
-      const double su = cu[v], sv = cv[v];
-      int sign = 0;
-      uint32_t cover = 0;
-      bool good = true;
-      for (uint32_t i = 0; i < k && good; ++i) {
-        const int o = orient2d(su, sv, cu[na[i]], cv[na[i]], cu[nb[i]], cv[nb[i]]);
-        if (o == 0 || (sign != 0 && o != sign)) good = false;
-        sign = o;
-        // The counter-clockwise sector from p to q (less than a half turn) holds the ray from s
-        // along +u, half-open at q, when p is on or below the line v = sv and q strictly above.
-        const uint32_t p = o > 0 ? na[i] : nb[i], q = o > 0 ? nb[i] : na[i];
-        cover += cv[p] <= sv && cv[q] > sv ? 1 : 0;
-      }
-      ok[v] = good && cover == 1 ? 1 : 0;
+      ok[v] = fan_certified(m, static_cast<uint32_t>(v), na, nb, k) ? 1 : 0;
     }
   });
   return ok;
