@@ -471,11 +471,10 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
     {
       // Faces whose ids changed (splits), that were appended, or that have a moved vertex
       // (all of those are ROI faces).
+      // Repeats are fine: Scene::update marks each face once (and sorts only the patch it keeps).
       std::vector<uint32_t> changed(roi_faces);
       for (const auto& [corner, old] : journal.tri) changed.push_back(corner / 3);
       for (std::size_t f = journal.faces; f < mesh.num_faces(); ++f) changed.push_back(static_cast<uint32_t>(f));
-      std::sort(changed.begin(), changed.end());
-      changed.erase(std::unique(changed.begin(), changed.end()), changed.end());
       md.scene->update(view(mesh), changed);
     }
     clock.stage("index", 0.8);

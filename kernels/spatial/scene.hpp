@@ -87,7 +87,8 @@ class Scene {
   void refit(const MeshView& mesh);
 
   /// Follows a local edit of the mesh without rebuilding the whole index: `changed_faces`
-  /// lists every face whose vertex ids or vertex positions changed, and every appended face.
+  /// lists every face whose vertex ids or vertex positions changed, and every appended face
+  /// (in any order, repeats allowed).
   /// The faces the index was built with keep their tree (changed ones are masked out), and the
   /// changed faces go into a small second tree rebuilt on each call. When that second tree
   /// grows past a quarter of the mesh, the whole index is rebuilt.
