@@ -114,7 +114,7 @@ RTCGeometry make_triangles(Scene::Impl& s, const MeshView& mesh, std::span<const
     share_faces(g, mesh);
   else
     ib = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), nf));
-  if (!vb || (!faces.empty() && !ib) || rtcGetDeviceError(s.device) != RTC_ERROR_NONE) {
+  if (!vb || rtcGetDeviceError(s.device) != RTC_ERROR_NONE) {
     rtcReleaseGeometry(g);
     throw std::runtime_error("Embree: out of memory for the mesh buffers");
   }

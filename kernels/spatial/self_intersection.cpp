@@ -14,6 +14,7 @@
 #include "kernels/geometry/measures.hpp"
 #include "kernels/geometry/tri_tri_intersect.hpp"
 #include "kernels/spatial/fan_certificate.hpp"
+#include "kernels/topology/corner_table.hpp"
 
 namespace lode::kernels {
 namespace {
@@ -190,22 +191,18 @@ std::vector<uint32_t> faces_near(const MeshView& m, std::span<const uint32_t> su
 // corner incidence over the whole mesh, so every face at the vertex is seen (a pinched vertex's
 // two fans fail the one-cycle condition).
 std::vector<uint8_t> certified_fans(const MeshView& m) {
-  const std::size_t nv = m.num_vertices(), nf = m.num_faces();
-  std::vector<uint32_t> start(nv + 1, 0);
-  for (const uint32_t v : m.tri) ++start[v + 1];
-  for (std::size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
-  std::vector<uint32_t> corner(3 * nf), fill(start.begin(), start.end() - 1);
-  for (std::size_t c = 0; c < 3 * nf; ++c) corner[fill[m.tri[c]]++] = static_cast<uint32_t>(c);
+  const std::size_t nv = m.num_vertices();
+  const VertexCorners vc = build_vertex_corners(m.tri, nv);
   std::vector<uint8_t> ok(nv, 0);
   parallel_blocks(nv, 8192, [&](std::size_t lo, std::size_t hi) {
     uint32_t na[kMaxCertifiedFan], nb[kMaxCertifiedFan];
     for (std::size_t v = lo; v < hi; ++v) {
-      const uint32_t k = start[v + 1] - start[v];
+      const uint32_t k = vc.offset[v + 1] - vc.offset[v];
       if (k > kMaxCertifiedFan) continue;
       for (uint32_t i = 0; i < k; ++i) {
-        const uint32_t c = corner[start[v] + i], f = c / 3, j = c % 3;
-        na[i] = m.tri[3 * f + (j + 1) % 3];
-        nb[i] = m.tri[3 * f + (j + 2) % 3];
+        const uint32_t c = vc.corners[vc.offset[v] + i];
+        na[i] = m.tri[next_corner(c)];
+        nb[i] = m.tri[prev_corner(c)];
       }
       ok[v] = fan_certified(m, static_cast<uint32_t>(v), na, nb, k) ? 1 : 0;
     }
