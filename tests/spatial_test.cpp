@@ -236,6 +236,7 @@ TEST(SelfIntersection, FoldedFansMatchBruteForce) {
     for (const auto& pr : expected)
       if (pr.first % 2 == 0 || pr.second % 2 == 0) touching.push_back(pr);
     EXPECT_EQ(scene.intersecting_pairs(view(m), half), touching) << "trial " << trial;
+    EXPECT_EQ(self_intersections_of(view(m), half), touching) << "trial " << trial;
     if (trial >= 2) {
       EXPECT_FALSE(expected.empty()) << "trial " << trial << " should fold something";
     }
@@ -244,6 +245,30 @@ TEST(SelfIntersection, FoldedFansMatchBruteForce) {
   const Mesh clean = generate_orebody({.seed = 3, .triangles = 2500});
   EXPECT_TRUE(brute_force_pairs(clean).empty());
   EXPECT_TRUE(self_intersections(view(clean)).empty());
+}
+
+// Faces that only touch, at mine coordinates: a spike whose tip lies exactly on a flat face, and
+// a face whose edge lies exactly in another's plane. Their boxes meet in one plane only, so a
+// float box rounded the wrong way on either side would lose the pair.
+TEST(SelfIntersection, TouchingFacesAtMineCoordinatesAreFound) {
+  for (double z0 : {0.1, 1234.5678901, -987.654321}) {
+    Mesh m;
+    const double x0 = 500000.3, y0 = 7000000.7;
+    m.add_vertex(x0, y0, z0), m.add_vertex(x0 + 3, y0, z0), m.add_vertex(x0, y0 + 3, z0);  // flat face
+    m.add_face(0, 1, 2);
+    // Spike with its tip exactly on the flat face (a point strictly inside it).
+    m.add_vertex(x0 + 0.5, y0 + 0.4, z0);
+    m.add_vertex(x0 + 0.2, y0 + 0.1, z0 + 1), m.add_vertex(x0 + 0.9, y0 + 1.3, z0 + 1.5);
+    m.add_face(3, 4, 5);
+    // A face standing on the flat one's plane from below, edge in the plane.
+    m.add_vertex(x0 + 1.0, y0 + 0.25, z0), m.add_vertex(x0 + 0.25, y0 + 1.0, z0), m.add_vertex(x0 + 0.6, y0 + 0.6, z0 - 2);
+    m.add_face(6, 7, 8);
+    const auto expected = brute_force_pairs(m);
+    ASSERT_EQ(expected.size(), 2u) << "z0 " << z0;
+    EXPECT_EQ(self_intersections(view(m)), expected) << "z0 " << z0;
+    const std::vector<uint32_t> flat{0};
+    EXPECT_EQ(self_intersections_of(view(m), flat), expected) << "z0 " << z0;
+  }
 }
 
 TEST(Scene, PatchedIndexAnswersLikeAFreshOne) {

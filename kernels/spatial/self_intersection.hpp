@@ -1,7 +1,8 @@
-// Self-intersection check of a triangle mesh: Embree's rtcCollide over user geometries (one
-// float box per face, rounded outward in the local frame so no touching pair is missed) finds
-// candidate pairs; each pair is then decided exactly in double by faces_intersect_improperly
-// (pairs that share a vertex or an edge only count when they meet elsewhere).
+// Self-intersection check of a triangle mesh: a box tree over the faces (one float box per
+// face, kernels/spatial/face_box_tree.hpp) finds candidate pairs; each pair is then decided
+// exactly in double by faces_intersect_improperly (pairs that share a vertex or an edge only
+// count when they meet elsewhere). The whole-mesh form skips pairs around vertices whose fan it
+// certifies (kernels/spatial/fan_certificate.hpp).
 #pragma once
 
 #include <cstdint>

@@ -14,6 +14,8 @@
 #include <span>
 #include <vector>
 
+#include "kernels/core/huge_page_allocator.hpp"
+
 namespace lode::kernels {
 
 inline constexpr uint32_t kNoCorner = 0xFFFFFFFFu;
@@ -42,9 +44,10 @@ struct CornerTable {
 
 /// Vertex-to-corner incidence in compressed rows: corners of vertex v are
 /// corners[offset[v] .. offset[v+1]), in increasing corner order.
+/// Built and dropped within one call, so its arrays take huge pages (huge_page_allocator.hpp).
 struct VertexCorners {
-  std::vector<uint32_t> offset;   ///< V + 1 entries
-  std::vector<uint32_t> corners;  ///< 3F entries
+  std::vector<uint32_t, HugePageAllocator<uint32_t>> offset;   ///< V + 1 entries
+  std::vector<uint32_t, HugePageAllocator<uint32_t>> corners;  ///< 3F entries
 };
 
 /// Builds the vertex-to-corner incidence in O(F) (parallel count, scan, fill, per-row sort).
