@@ -408,7 +408,7 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
     // The faces around the ROI, each once (listed from its lowest-id ROI vertex); the volume
     // changes only on them.
     std::vector<uint32_t> roi_faces;
-    {
+    if (8 * roi.size() < mesh.num_faces()) {
       md.mark.resize(mesh.num_vertices(), 0);
       for (uint32_t v : roi) md.mark[v] = 1;
       for (uint32_t v : roi)
@@ -423,6 +423,13 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
         });
       for (uint32_t v : roi) md.mark[v] = 0;
       std::sort(roi_faces.begin(), roi_faces.end());
+    } else {
+      // A region of a large part of the mesh (snapping makes one of most of it): a face mark and
+      // one pass over it list the faces in order in O(faces), where sorting ~100k ids took 8 ms.
+      std::vector<uint8_t> in(mesh.num_faces(), 0);
+      for (uint32_t v : roi) for_each_fan_corner(md.ct, v, [&](uint32_t c) { in[face_of(c)] = 1; });
+      for (std::size_t f = 0; f < in.size(); ++f)
+        if (in[f]) roi_faces.push_back(static_cast<uint32_t>(f));
     }
     auto roi_volume6 = [&] {
       double s6 = 0;
