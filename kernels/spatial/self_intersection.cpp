@@ -133,7 +133,7 @@ std::vector<std::pair<uint32_t, uint32_t>> self_intersections(const MeshView& me
   const std::vector<uint8_t> certified = certified_fans(mesh);
   const PairTest test{mesh, options.skip_face, certified};
   // Each leaf queries the leaves from its own on, so every overlapping pair of faces is met
-  // once; one query per leaf instead of per face opens a quarter of the nodes.
+  // once; one query per leaf instead of per face opens far fewer nodes.
   const std::size_t n = tree.leaves(), nblocks = (n + kBlock - 1) / kBlock;
   std::vector<std::vector<std::pair<uint32_t, uint32_t>>> found(nblocks);
   parallel_blocks(nblocks, 1, [&](std::size_t b0, std::size_t b1) {
