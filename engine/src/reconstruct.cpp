@@ -9,6 +9,7 @@
 
 #include "engine/src/mesh_view.hpp"
 #include "engine/src/stage_clock.hpp"
+#include "kernels/core/parallel.hpp"
 #include "kernels/edit/edit_mesh.hpp"
 #include "kernels/field/level_set.hpp"
 #include "kernels/geometry/measures.hpp"
@@ -64,11 +65,36 @@ double min_angle(const Mesh& m, std::size_t f) {
 
 // Sample points of a mesh: its vertices and face centroids.
 void samples(const Mesh& m, std::vector<double>& x, std::vector<double>& y, std::vector<double>& z) {
-  x.assign(m.x.begin(), m.x.end()), y.assign(m.y.begin(), m.y.end()), z.assign(m.z.begin(), m.z.end());
-  for (std::size_t f = 0; f < m.num_faces(); ++f) {
-    const uint32_t a = m.tri[3 * f], b = m.tri[3 * f + 1], c = m.tri[3 * f + 2];
-    x.push_back((m.x[a] + m.x[b] + m.x[c]) / 3), y.push_back((m.y[a] + m.y[b] + m.y[c]) / 3), z.push_back((m.z[a] + m.z[b] + m.z[c]) / 3);
-  }
+  const std::size_t nv = m.num_vertices(), nf = m.num_faces();
+  x.resize(nv + nf), y.resize(nv + nf), z.resize(nv + nf);
+  std::copy(m.x.begin(), m.x.end(), x.begin()), std::copy(m.y.begin(), m.y.end(), y.begin());
+  std::copy(m.z.begin(), m.z.end(), z.begin());
+  parallel_blocks(nf, 16384, [&](std::size_t lo, std::size_t hi) {
+    for (std::size_t f = lo; f < hi; ++f) {
+      const uint32_t a = m.tri[3 * f], b = m.tri[3 * f + 1], c = m.tri[3 * f + 2];
+      x[nv + f] = (m.x[a] + m.x[b] + m.x[c]) / 3, y[nv + f] = (m.y[a] + m.y[b] + m.y[c]) / 3;
+      z[nv + f] = (m.z[a] + m.z[b] + m.z[c]) / 3;
+    }
+  });
+}
+
+// Closest points of every sample: first within `reach` (a search that stops early), then
+// without a bound for the samples farther than that; the same answers as one unbounded search.
+void closest_samples(const Scene& scene, const MeshView& mesh, const std::vector<double>& x, const std::vector<double>& y,
+                     const std::vector<double>& z, double reach, std::vector<SurfacePoint>& out) {
+  out.assign(x.size(), SurfacePoint{});
+  QueryOptions near;
+  near.max_distance = reach;
+  scene.closest_points(mesh, x, y, z, out, near);
+  std::vector<uint32_t> far;
+  for (std::size_t i = 0; i < out.size(); ++i)
+    if (out[i].where == Location::none) far.push_back(static_cast<uint32_t>(i));
+  if (far.empty()) return;
+  std::vector<double> fx(far.size()), fy(far.size()), fz(far.size());
+  for (std::size_t k = 0; k < far.size(); ++k) fx[k] = x[far[k]], fy[k] = y[far[k]], fz[k] = z[far[k]];
+  std::vector<SurfacePoint> again(far.size());
+  scene.closest_points(mesh, fx, fy, fz, again);
+  for (std::size_t k = 0; k < far.size(); ++k) out[far[k]] = again[k];
 }
 
 }  // namespace
@@ -435,14 +461,16 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     const Scene out_scene(view(m));
     std::vector<double> x, y, z;
     samples(input, x, y, z);
-    std::vector<SurfacePoint> a(x.size());
-    out_scene.closest_points(view(m), x, y, z, a);
+    std::vector<SurfacePoint> a;
+    closest_samples(out_scene, view(m), x, y, z, 2 * p.edge, a);
     // Distance of each sample to the nearest feature line, to report the error away from them.
     auto far_from_features = [&](const std::vector<double>& qx, const std::vector<double>& qy, const std::vector<double>& qz) {
       std::vector<uint8_t> far(qx.size(), 1);
       if (segments.size() == 0) return far;
-      for (std::size_t i = 0; i < qx.size(); ++i)
-        far[i] = std::isinf(segments.distance({qx[i], qy[i], qz[i]}, 2 * p.edge)) ? 1 : 0;
+      parallel_blocks(qx.size(), 8192, [&](std::size_t lo, std::size_t hi) {
+        for (std::size_t i = lo; i < hi; ++i)
+          far[i] = std::isinf(segments.distance({qx[i], qy[i], qz[i]}, 2 * p.edge)) ? 1 : 0;
+      });
       return far;
     };
     const auto far_a = far_from_features(x, y, z);
@@ -453,8 +481,8 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
       sum += a[i].distance;
     }
     samples(m, x, y, z);
-    std::vector<SurfacePoint> b(x.size());
-    target.closest_points(in, x, y, z, b);
+    std::vector<SurfacePoint> b;
+    closest_samples(target, in, x, y, z, 2 * p.edge, b);
     const auto far_b = far_from_features(x, y, z);
     for (std::size_t i = 0; i < b.size(); ++i) {
       rep.hausdorff_output_to_input = std::max(rep.hausdorff_output_to_input, b[i].distance);
@@ -463,19 +491,38 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     }
     rep.hausdorff = std::max(rep.hausdorff_input_to_output, rep.hausdorff_output_to_input);
     rep.mean_distance = sum / static_cast<double>(a.size() + b.size());
-    rep.min_angle_deg = 180;
-    for (std::size_t f = 0; f < m.num_faces(); ++f) rep.min_angle_deg = std::min(rep.min_angle_deg, min_angle(m, f));
-    double lsum = 0, l2sum = 0;
-    rep.edge_min = INFINITY;
-    for (std::size_t c = 0; c < m.tri.size(); ++c) {
-      const uint32_t u = m.tri[c], w = m.tri[c % 3 == 2 ? c - 2 : c + 1];
-      const double l = std::hypot(m.x[u] - m.x[w], m.y[u] - m.y[w], m.z[u] - m.z[w]);
-      rep.edge_min = std::min(rep.edge_min, l), rep.edge_max = std::max(rep.edge_max, l);
-      lsum += l, l2sum += l * l;
-    }
+    // Minimum angle and edge statistics over fixed blocks combined in order: the same bits
+    // whatever the thread count.
+    struct EdgeStats {
+      double min_angle = 180, lmin = INFINITY, lmax = 0, lsum = 0, l2sum = 0;
+    };
+    const EdgeStats es = deterministic_reduce(
+        m.num_faces(), 16384, EdgeStats{},
+        [&](std::size_t lo, std::size_t hi) {
+          EdgeStats e;
+          for (std::size_t f = lo; f < hi; ++f) {
+            e.min_angle = std::min(e.min_angle, min_angle(m, f));
+            for (std::size_t c = 3 * f; c < 3 * f + 3; ++c) {
+              const uint32_t u = m.tri[c], w = m.tri[c % 3 == 2 ? c - 2 : c + 1];
+              const double l = std::hypot(m.x[u] - m.x[w], m.y[u] - m.y[w], m.z[u] - m.z[w]);
+              e.lmin = std::min(e.lmin, l), e.lmax = std::max(e.lmax, l);
+              e.lsum += l, e.l2sum += l * l;
+            }
+          }
+          return e;
+        },
+        [](EdgeStats acc, const EdgeStats& e) {
+          acc.min_angle = std::min(acc.min_angle, e.min_angle);
+          acc.lmin = std::min(acc.lmin, e.lmin), acc.lmax = std::max(acc.lmax, e.lmax);
+          acc.lsum += e.lsum, acc.l2sum += e.l2sum;
+          return acc;
+        });
+    rep.min_angle_deg = es.min_angle;
+    rep.edge_min = es.lmin;
+    rep.edge_max = es.lmax;
     const double n = static_cast<double>(m.tri.size());
-    rep.edge_mean = lsum / n;
-    rep.edge_stddev = std::sqrt(std::max(0.0, l2sum / n - rep.edge_mean * rep.edge_mean));
+    rep.edge_mean = es.lsum / n;
+    rep.edge_stddev = std::sqrt(std::max(0.0, es.l2sum / n - rep.edge_mean * rep.edge_mean));
     const CheckReport c = check(m);
     rep.closed = c.closed;
     rep.manifold = c.manifold;

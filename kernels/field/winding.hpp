@@ -13,6 +13,7 @@
 #include <span>
 #include <vector>
 
+#include "kernels/core/huge_page_allocator.hpp"
 #include "kernels/core/mesh_view.hpp"
 
 namespace lode::kernels {
@@ -33,10 +34,11 @@ class WindingTree {
     uint32_t first = 0, count = 0;            // leaf: faces [first, first + count) of order_
     uint32_t left = 0, right = 0;             // children (0: leaf)
   };
-  std::vector<std::array<std::array<double, 3>, 3>> tri_;  // faces in tree order, local frame
+  std::vector<std::array<std::array<double, 3>, 3>, HugePageAllocator<std::array<std::array<double, 3>, 3>>>
+      tri_;  // faces in tree order, local frame
   std::vector<Node> nodes_;
-  uint32_t build(uint32_t first, uint32_t count, std::vector<uint32_t>& order,
-                 const std::vector<std::array<double, 3>>& centroid, int depth);
+  void build(uint32_t id, uint32_t first, uint32_t count, std::span<uint32_t> order,
+             std::span<const std::array<double, 3>> centroid, int depth);
 };
 
 }  // namespace lode::kernels
