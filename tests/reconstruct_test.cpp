@@ -7,6 +7,12 @@
 #include <cmath>
 #include <set>
 
+#include "engine/src/mesh_view.hpp"
+#include "kernels/field/level_set.hpp"
+#include "kernels/geometry/measures.hpp"
+#include "kernels/spatial/scene.hpp"
+#include "kernels/spatial/signed_distance.hpp"
+#include "kernels/topology/corner_table.hpp"
 #include "lode/check.hpp"
 #include "lode/generate.hpp"
 #include "lode/io.hpp"
@@ -83,4 +89,45 @@ TEST(ReconstructReal, BabbittBecomesAClosedManifold) {
   EXPECT_TRUE(c.valid);
   EXPECT_NEAR(c.volume, r.report.volume_before, 0.05 * r.report.volume_before);
   EXPECT_FALSE(r.report.sign_method.empty());
+}
+
+// A valid closed surface takes the pseudo-normal sign, anything else the winding number; where
+// both apply they must give the same grid, so the same surface to the bit.
+TEST(Reconstruct, SignMethodsAgreeOnAValidSurface) {
+  GenerateParams g;
+  g.triangles = 8000;
+  const Mesh lens = generate_orebody(g);
+  const kernels::MeshView mv = view(lens);
+  const std::array<double, 3> origin = kernels::face_bounding_box(mv).centre();
+  const double voxel = 1.5 * kernels::mean_edge_length(mv);
+  const kernels::VertexCorners vc = kernels::build_vertex_corners(lens.tri, lens.num_vertices());
+  const kernels::CornerTable ct = kernels::build_corner_table(lens.tri, vc);
+  const kernels::PseudoNormals normals = kernels::build_pseudo_normals(mv, ct, vc);
+  const kernels::Scene scene(mv);
+  const auto inside = [&](std::span<const double> x, std::span<const double> y, std::span<const double> z,
+                          std::span<uint8_t> out) {
+    std::vector<double> wx(x.size()), wy(x.size()), wz(x.size()), d(x.size());
+    for (std::size_t i = 0; i < x.size(); ++i) wx[i] = x[i] + origin[0], wy[i] = y[i] + origin[1], wz[i] = z[i] + origin[2];
+    kernels::signed_distances(mv, scene, normals, wx, wy, wz, d, 3 * voxel);
+    for (std::size_t i = 0; i < d.size(); ++i) out[i] = d[i] < 0 ? 1 : 0;
+  };
+  const kernels::FieldSurface by_winding = kernels::level_set_surface(mv, origin, voxel, 2);
+  const kernels::FieldSurface by_normals = kernels::level_set_surface(mv, origin, voxel, 2, inside);
+  ASSERT_GT(by_winding.inside_voxels, 0u);
+  EXPECT_GT(by_winding.winding_evaluations, 0u);
+  EXPECT_EQ(by_normals.winding_evaluations, 0u);
+  EXPECT_EQ(by_normals.sign_tests, by_winding.sign_tests);
+  EXPECT_EQ(by_normals.inside_voxels, by_winding.inside_voxels);
+  EXPECT_EQ(by_normals.tri, by_winding.tri);
+  EXPECT_EQ(by_normals.x, by_winding.x);
+  EXPECT_EQ(by_normals.y, by_winding.y);
+  EXPECT_EQ(by_normals.z, by_winding.z);
+
+  ReconstructParams p;
+  p.edge = voxel * 1.1;
+  EXPECT_NE(reconstruct(lens, p).report.sign_method.find("pseudo-normal"), std::string::npos);
+  // One face turned over: no longer consistently oriented, so the winding number decides.
+  Mesh flipped = lens;
+  std::swap(flipped.tri[0], flipped.tri[1]);
+  EXPECT_NE(reconstruct(flipped, p).report.sign_method.find("winding"), std::string::npos);
 }

@@ -15,6 +15,7 @@ Json reconstruct_report_json(const ReconstructReport& r) {
   j["voxel"] = r.voxel;
   j["active_voxels"] = r.active_voxels;
   j["winding_evaluations"] = r.winding_evaluations;
+  j["sign_tests"] = r.sign_tests;
   j["sign"] = r.sign_method;
   j["features"] = {{"edges", r.feature_edges}, {"lines", r.feature_lines}, {"corners", r.feature_corners},
                    {"snapped", r.features_snapped}, {"left", r.features_left}};

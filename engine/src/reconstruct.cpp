@@ -16,8 +16,10 @@
 #include "kernels/geometry/segment_grid.hpp"
 #include "kernels/spatial/scene.hpp"
 #include "kernels/spatial/self_intersection.hpp"
+#include "kernels/spatial/signed_distance.hpp"
 #include "kernels/topology/corner_table.hpp"
 #include "kernels/topology/features.hpp"
+#include "kernels/topology/manifold.hpp"
 #include "kernels/topology/neighbourhood.hpp"
 #include "kernels/topology/orientation.hpp"
 #include "lode/check.hpp"
@@ -115,25 +117,59 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
   const double cells = diag / p.edge;
   if (cells > 20000) throw InvalidInput("reconstruct: --edge is too small for the model: more than 20000 cells across");
   const auto origin = box.centre();
-  {
-    const VertexCorners vc = build_vertex_corners(input.tri, input.num_vertices());
-    const CornerTable ct = build_corner_table(input.tri, vc);
-    rep.volume_before = orient_consistently(in, ct, vc).volume;
-  }
+  const VertexCorners ivc = build_vertex_corners(input.tri, input.num_vertices());
+  const CornerTable ict = build_corner_table(input.tri, ivc);
+  const Orientation iorient = orient_consistently(in, ict, ivc);
+  rep.volume_before = iorient.volume;
+  // The input's closest-point index: the sign test below (for a valid input), the remesh and
+  // the report all use it, so it is built once.
+  const Scene target(in);
 
   // 1. Signed distance band and its zero level. Quads of side h split into two triangles have
   // edges h and sqrt(2) h: h = l_rec / 1.1 makes their mean about l_rec.
   rep.voxel = p.edge / 1.1;
-  rep.sign_method =
-      "generalized winding number (fast dipole tree), threshold 1/2; evaluated per voxel within 1.5 voxels of the input, "
-      "once per connected region of farther voxels in each 8^3 leaf";
+  // Inside/outside: on a valid closed surface (every edge shared by two faces in opposite
+  // directions, no pinched vertex, no zero-area face, every component outward, no
+  // self-intersection) the angle-weighted pseudo-normal at the closest point decides exactly
+  // (Baerentzen & Aanaes 2005) and costs one closest-point query; anything else (the real
+  // wireframes with holes, non-manifold edges and crossings) takes the generalized winding
+  // number, right for any triangle soup. Both give the same signs where both apply.
+  bool valid_closed = iorient.flipped_faces == 0 && iorient.conflicts == 0 &&
+                      std::all_of(ict.edge_status.begin(), ict.edge_status.end(),
+                                  [](EdgeStatus e) { return e == EdgeStatus::manifold; }) &&
+                      non_manifold_vertices(input.tri, ivc).empty();
+  for (std::size_t f = 0; f < input.num_faces() && valid_closed; ++f) {
+    const auto n = face_unit_normal(input, input.tri[3 * f], input.tri[3 * f + 1], input.tri[3 * f + 2]);
+    valid_closed = n[0] != 0 || n[1] != 0 || n[2] != 0;
+  }
+  if (valid_closed) valid_closed = self_intersections(in, {.max_pairs = 1}).empty();
+  InsideBatch inside;
+  PseudoNormals normals;
+  if (valid_closed) {
+    normals = build_pseudo_normals(in, ict, ivc);
+    inside = [&](std::span<const double> x, std::span<const double> y, std::span<const double> z, std::span<uint8_t> out) {
+      std::vector<double> wx(x.size()), wy(y.size()), wz(z.size()), d(x.size());
+      for (std::size_t i = 0; i < x.size(); ++i) wx[i] = x[i] + origin[0], wy[i] = y[i] + origin[1], wz[i] = z[i] + origin[2];
+      signed_distances(in, target, normals, wx, wy, wz, d, 3 * rep.voxel);
+      for (std::size_t i = 0; i < d.size(); ++i) out[i] = d[i] < 0 ? 1 : 0;
+    };
+    rep.sign_method =
+        "angle-weighted pseudo-normal at the closest point (the input is a closed, manifold, outward, self-intersection-free "
+        "surface); tested per voxel within 1.5 voxels of the input, once per connected region of farther voxels in each 8^3 leaf";
+  } else {
+    rep.sign_method =
+        "generalized winding number (fast dipole tree), threshold 1/2; evaluated per voxel within 1.5 voxels of the input, "
+        "once per connected region of farther voxels in each 8^3 leaf";
+  }
+  clock.stage("input", 0.1);
   // A band of two voxels each side: the extraction needs one, the second keeps far voxels (whose
   // sign is shared, see level_set_surface) in each leaf; three gave the same surface with half
   // as many voxels again to fill.
-  FieldSurface fs = level_set_surface(in, origin, rep.voxel, 2);
+  FieldSurface fs = level_set_surface(in, origin, rep.voxel, 2, inside);
   rep.active_voxels = fs.active_voxels;
   rep.inside_voxels = fs.inside_voxels;
   rep.winding_evaluations = fs.winding_evaluations;
+  rep.sign_tests = fs.sign_tests;
   rep.timings_s.emplace_back("level_set.distance", fs.distance_s);
   rep.timings_s.emplace_back("level_set.sign", fs.sign_s);
   rep.timings_s.emplace_back("level_set.extract", fs.extract_s);
@@ -143,7 +179,6 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
   clock.stage("level_set", 0.4);
 
   // 2. Features of the input: creases, borders and user lines, snapped into the new mesh.
-  const CornerTable ict = build_corner_table(input.tri, input.num_vertices());
   const FeatureLines fl = feature_lines(in, ict, p.feature_angle_deg, true);
   rep.feature_edges = fl.feature_edges;
   rep.feature_corners = fl.corners.size();
@@ -223,10 +258,8 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
   locked.assign(m.num_vertices(), 0);
   clock.stage("features", 0.6);
 
-  // The input's closest-point index and the feature segments' grid: the remesh projects onto
-  // the one and locks vertices on the other, the report measures against both, so each is built
-  // once.
-  const Scene target(in);
+  // The feature segments' grid: the remesh locks vertices on it and the report measures against
+  // it, so it is built once.
   std::vector<std::array<double, 3>> seg_a, seg_b;
   for (std::size_t l = 0; l < si.lines.num_polylines(); ++l) {
     const uint32_t s0 = si.lines.start[l], e0 = si.lines.start[l + 1];

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <mutex>
 
+#include "kernels/core/parallel.hpp"
 #include "kernels/field/winding.hpp"
 
 namespace lode::kernels {
@@ -73,7 +74,8 @@ void extract(openvdb::FloatGrid& grid, const std::array<double, 3>& o, FieldSurf
 
 }  // namespace
 
-FieldSurface level_set_surface(const MeshView& m, const std::array<double, 3>& o, double voxel, int half_width) {
+FieldSurface level_set_surface(const MeshView& m, const std::array<double, 3>& o, double voxel, int half_width,
+                               const InsideBatch& inside) {
   init_openvdb();
   FieldSurface out;
   const auto t0 = Clock::now();
@@ -91,48 +93,41 @@ FieldSurface level_set_surface(const MeshView& m, const std::array<double, 3>& o
       adapter, *xform, hw, hw, openvdb::tools::UNSIGNED_DISTANCE_FIELD);
   out.distance_s = since(t0);
 
-  // Signs: winding number >= 1/2 is inside. The winding number is the expensive part (each
-  // evaluation near the surface sums exact solid angles of many faces), so it is evaluated only
-  // where the sign can change between neighbours. Two 6-neighbour voxels both farther than one
-  // voxel from the input cannot have the surface between them (a surface crossing the segment
-  // joining their centres passes within half a voxel of one of them). The band's distances are
-  // distances to the nearest face OpenVDB tried, an upper bound of the true distance, so "far"
-  // is taken at 1.5 voxels to leave that half a voxel of slack. Each connected region
-  // of such "far" voxels inside a leaf shares one sign: it is evaluated once, at the region's
-  // voxel farthest from the surface (where w is most clear-cut). Voxels within a voxel of the
-  // input are evaluated one by one. Leaves are independent, so the grid is the same whatever the
-  // threads.
+  // Signs. The expensive part is the inside test (a winding number sums exact solid angles of
+  // many faces near the surface), so it is asked only where the sign can change between
+  // neighbours. Two 6-neighbour voxels both farther than one voxel from the input cannot have
+  // the surface between them (a surface crossing the segment joining their centres passes within
+  // half a voxel of one of them). The band's distances are distances to the nearest face OpenVDB
+  // tried, an upper bound of the true distance, so "far" is taken at 1.5 voxels to leave that
+  // half a voxel of slack. Each connected region of such "far" voxels inside a leaf shares one
+  // sign: it is asked once, at the region's voxel farthest from the surface (where the test is
+  // most clear-cut). Voxels within 1.5 voxels of the input are asked one by one. Pass 1 lists the
+  // points per leaf, one batch answers them all, pass 2 applies the signs; leaves are
+  // independent, so the grid is the same whatever the threads.
   const auto t1 = Clock::now();
-  const WindingTree tree(m, o);
   openvdb::tree::LeafManager<openvdb::FloatTree> leaves(grid->tree());
-  std::vector<std::size_t> inside(leaves.leafCount(), 0), active(leaves.leafCount(), 0), evaluated(leaves.leafCount(), 0);
+  const std::size_t nleaves = leaves.leafCount();
   const float far = static_cast<float>(1.5 * voxel);
-  constexpr double kCoarseBeta = 1.25, kCoarseMargin = 0.3;
   using Leaf = openvdb::FloatTree::LeafNodeType;
   constexpr openvdb::Index kN = Leaf::SIZE, kDim = Leaf::DIM;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, leaves.leafCount(), 4), [&](const tbb::blocked_range<std::size_t>& r) {
+  struct LeafQueries {
+    std::vector<openvdb::Index> at;   // voxel offsets asked, in order
+    std::vector<uint16_t> answer;     // per active voxel in value-on order: index into `at`
+  };
+  std::vector<LeafQueries> lq(nleaves);
+  std::vector<std::size_t> active(nleaves, 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nleaves, 4), [&](const tbb::blocked_range<std::size_t>& r) {
     std::array<openvdb::Index, kN> parent{};
-    std::array<uint8_t, kN> sign{};  // 0: not decided, 1: outside, 2: inside
+    std::array<uint16_t, kN> asked{};
     auto find = [&](openvdb::Index i) {
       while (parent[i] != i) i = parent[i] = parent[parent[i]];
       return i;
-    };
-    auto wind = [&](const Leaf& leaf, openvdb::Index i) {
-      const openvdb::Vec3d w = xform->indexToWorld(leaf.offsetToGlobalCoord(i));
-      // A coarse evaluation first (dipoles from 1.25 cluster radii, against 2 for the exact
-      // pass: far fewer faces summed exactly); only a value it leaves near the threshold is
-      // evaluated again at full accuracy. On a closed surface w is ~0 or ~1, so the second pass
-      // is for the truly ambiguous points of a defective input.
-      const std::array<double, 3> q{w.x(), w.y(), w.z()};
-      double wn = tree.winding(q, kCoarseBeta);
-      if (std::abs(wn - 0.5) < kCoarseMargin) wn = tree.winding(q);
-      return wn >= 0.5 ? uint8_t{2} : uint8_t{1};
     };
     for (std::size_t li = r.begin(); li < r.end(); ++li) {
       Leaf& leaf = leaves.leaf(li);
       const auto& mask = leaf.getValueMask();
       auto is_far = [&](openvdb::Index i) { return mask.isOn(i) && leaf.getValue(i) > far; };
-      for (openvdb::Index i = 0; i < kN; ++i) parent[i] = i, sign[i] = 0;
+      for (openvdb::Index i = 0; i < kN; ++i) parent[i] = i, asked[i] = UINT16_MAX;
       // Union far voxels with their +x, +y, +z neighbours in the leaf (offset = x*64 + y*8 + z).
       for (openvdb::Index i = 0; i < kN; ++i) {
         if (!is_far(i)) continue;
@@ -142,31 +137,65 @@ FieldSurface level_set_surface(const MeshView& m, const std::array<double, 3>& o
           const openvdb::Index a = find(i), b = find(j);
           if (a == b) continue;
           // Keep as root the voxel farther from the surface (ties: the lower offset) so the root
-          // is the region's evaluation point, whatever the union order.
+          // is the region's test point, whatever the union order.
           const float va = leaf.getValue(a), vb = leaf.getValue(b);
           if (va > vb || (va == vb && a < b)) parent[b] = a; else parent[a] = b;
         }
       }
+      LeafQueries& q = lq[li];
       for (auto it = leaf.beginValueOn(); it; ++it) {
         const openvdb::Index i = it.pos();
         ++active[li];
-        uint8_t s;
-        if (is_far(i)) {
-          const openvdb::Index root = find(i);
-          if (sign[root] == 0) sign[root] = wind(leaf, root), ++evaluated[li];
-          s = sign[root];
-        } else {
-          s = wind(leaf, i), ++evaluated[li];
-        }
-        if (s == 2) {
-          it.setValue(-it.getValue());
-          ++inside[li];
-        }
+        const openvdb::Index at = is_far(i) ? find(i) : i;
+        if (asked[at] == UINT16_MAX) asked[at] = static_cast<uint16_t>(q.at.size()), q.at.push_back(at);
+        q.answer.push_back(asked[at]);
       }
     }
   });
-  for (std::size_t i = 0; i < inside.size(); ++i)
-    out.inside_voxels += inside[i], out.active_voxels += active[i], out.winding_evaluations += evaluated[i];
+  std::vector<std::size_t> first(nleaves + 1, 0);
+  for (std::size_t li = 0; li < nleaves; ++li) first[li + 1] = first[li] + lq[li].at.size();
+  const std::size_t nq = first[nleaves];
+  std::vector<double> qx(nq), qy(nq), qz(nq);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nleaves, 16), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t li = r.begin(); li < r.end(); ++li)
+      for (std::size_t k = 0; k < lq[li].at.size(); ++k) {
+        const openvdb::Vec3d w = xform->indexToWorld(leaves.leaf(li).offsetToGlobalCoord(lq[li].at[k]));
+        qx[first[li] + k] = w.x(), qy[first[li] + k] = w.y(), qz[first[li] + k] = w.z();
+      }
+  });
+  std::vector<uint8_t> inside_at(nq, 0);
+  if (inside) {
+    inside(qx, qy, qz, inside_at);
+  } else {
+    // Generalized winding number >= 1/2. A coarse evaluation first (dipoles from 1.25 cluster
+    // radii, against 2 for the exact pass: far fewer faces summed exactly); only a value it
+    // leaves near the threshold is evaluated again at full accuracy. On a closed surface w is ~0
+    // or ~1, so the second pass is for the truly ambiguous points of a defective input.
+    constexpr double kCoarseBeta = 1.25, kCoarseMargin = 0.3;
+    const WindingTree tree(m, o);
+    parallel_blocks(nq, 256, [&](std::size_t lo, std::size_t hi) {
+      for (std::size_t i = lo; i < hi; ++i) {
+        const std::array<double, 3> q{qx[i], qy[i], qz[i]};
+        double wn = tree.winding(q, kCoarseBeta);
+        if (std::abs(wn - 0.5) < kCoarseMargin) wn = tree.winding(q);
+        inside_at[i] = wn >= 0.5 ? 1 : 0;
+      }
+    });
+  }
+  std::vector<std::size_t> inside_count(nleaves, 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nleaves, 16), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t li = r.begin(); li < r.end(); ++li) {
+      std::size_t k = 0;
+      for (auto it = leaves.leaf(li).beginValueOn(); it; ++it, ++k)
+        if (inside_at[first[li] + lq[li].answer[k]]) {
+          it.setValue(-it.getValue());
+          ++inside_count[li];
+        }
+    }
+  });
+  out.winding_evaluations = inside ? 0 : nq;
+  out.sign_tests = nq;
+  for (std::size_t i = 0; i < nleaves; ++i) out.inside_voxels += inside_count[i], out.active_voxels += active[i];
   grid->setGridClass(openvdb::GRID_LEVEL_SET);
   // The background beyond the band was "outside" everywhere; inside the body it must be inside.
   openvdb::tools::signedFloodFill(grid->tree());

@@ -5,8 +5,9 @@
 //   level_set_surface: a mesh resampled through a signed distance band: unsigned distances from
 //   OpenVDB's meshToVolume (valid for any triangle soup), signs from generalized winding numbers
 //   (robust to holes, non-manifold edges and self-intersections, where OpenVDB's own
-//   inside/outside flood fill needs a watertight mesh), the zero level extracted by volumeToMesh
-//   and its quads split along the shorter diagonal.
+//   inside/outside flood fill needs a watertight mesh) or from the caller's exact inside test
+//   for a valid closed surface, the zero level extracted by volumeToMesh and its quads split
+//   along the shorter diagonal.
 //
 //   implicit_surface: the zero level of a field given as a function, evaluated only in a narrow
 //   band grown from seed points (the band follows the surface as the zero crossing moves), then
@@ -28,13 +29,23 @@ struct FieldSurface {
   std::vector<uint32_t> tri;
   std::size_t active_voxels = 0, inside_voxels = 0;
   std::size_t winding_evaluations = 0;  ///< level_set_surface: voxels whose sign took a winding number
+  std::size_t sign_tests = 0;           ///< level_set_surface: voxels whose sign was asked (by either test)
   bool complete = true;  ///< implicit_surface: false when max_voxels stopped the band before it closed
   double distance_s = 0, sign_s = 0, extract_s = 0;
 };
 
+/// Inside test of a batch of points in the local frame: inside[i] = 1 for a point inside. Called
+/// once, from the calling thread (it may run in parallel itself).
+using InsideBatch = std::function<void(std::span<const double>, std::span<const double>, std::span<const double>,
+                                       std::span<uint8_t>)>;
+
 /// `origin`: the local frame's origin (the float grid works relative to it); `voxel`: grid
-/// spacing (model units); `half_width`: band half width in voxels.
-FieldSurface level_set_surface(const MeshView& mesh, const std::array<double, 3>& origin, double voxel, int half_width = 3);
+/// spacing (model units); `half_width`: band half width in voxels. `inside`: the inside test
+/// where the caller has a cheaper exact one (a closed, manifold, consistently oriented mesh
+/// free of self-intersections: the pseudo-normal sign); empty: generalized winding numbers,
+/// right for any triangle soup.
+FieldSurface level_set_surface(const MeshView& mesh, const std::array<double, 3>& origin, double voxel, int half_width = 3,
+                               const InsideBatch& inside = {});
 
 /// Zero level of `field` (local coordinates relative to `origin`; negative inside), evaluated in
 /// a band of `half_width` voxels grown from `seeds` (local coordinates) until it encloses the zero

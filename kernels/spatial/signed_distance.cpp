@@ -53,14 +53,28 @@ PseudoNormals build_pseudo_normals(const MeshView& mesh, const CornerTable& ct, 
 
 void signed_distances(const MeshView& mesh, const Scene& scene, const PseudoNormals& normals,
                       std::span<const double> x, std::span<const double> y, std::span<const double> z,
-                      std::span<double> out) {
+                      std::span<double> out, double reach) {
   assert(out.size() == x.size() && y.size() == x.size() && z.size() == x.size());
   std::vector<SurfacePoint> sp(x.size());
   // No snapping tolerance: the feature (vertex, edge, face) must be the one the exact closest
   // point lies on, or the pseudo-normal of a neighbouring feature could give the wrong sign.
   QueryOptions options;
   options.rel_tolerance = 0;
+  options.max_distance = reach;
   scene.closest_points(mesh, x, y, z, sp, options);
+  // Points beyond the reach: once more without a bound (the same answers as one unbounded search).
+  std::vector<uint32_t> beyond;
+  if (std::isfinite(reach))
+    for (std::size_t i = 0; i < sp.size(); ++i)
+      if (sp[i].where == Location::none) beyond.push_back(static_cast<uint32_t>(i));
+  if (!beyond.empty()) {
+    std::vector<double> bx(beyond.size()), by(beyond.size()), bz(beyond.size());
+    for (std::size_t k = 0; k < beyond.size(); ++k) bx[k] = x[beyond[k]], by[k] = y[beyond[k]], bz[k] = z[beyond[k]];
+    std::vector<SurfacePoint> again(beyond.size());
+    options.max_distance = std::numeric_limits<double>::infinity();
+    scene.closest_points(mesh, bx, by, bz, again, options);
+    for (std::size_t k = 0; k < beyond.size(); ++k) sp[beyond[k]] = again[k];
+  }
   parallel_blocks(x.size(), 4096, [&](std::size_t lo, std::size_t hi) {
     for (std::size_t i = lo; i < hi; ++i) {
       const SurfacePoint& s = sp[i];

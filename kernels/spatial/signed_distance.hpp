@@ -12,6 +12,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -35,9 +36,12 @@ struct PseudoNormals {
 PseudoNormals build_pseudo_normals(const MeshView& mesh, const CornerTable& ct, const VertexCorners& vc);
 
 /// Signed distance of each query point (x[i], y[i], z[i]) to the surface -> out[i].
-/// Preconditions: `scene` was built from `mesh`, `normals` from `mesh`, out.size() == x.size().
+/// `reach`: where the points are known to lie mostly within this distance of the surface, the
+/// search is bounded by it first (several times faster), then repeated without a bound for the
+/// points beyond it; the answers are the same. Preconditions: `scene` was built from `mesh`,
+/// `normals` from `mesh`, out.size() == x.size().
 void signed_distances(const MeshView& mesh, const Scene& scene, const PseudoNormals& normals,
                       std::span<const double> x, std::span<const double> y, std::span<const double> z,
-                      std::span<double> out);
+                      std::span<double> out, double reach = std::numeric_limits<double>::infinity());
 
 }  // namespace lode::kernels

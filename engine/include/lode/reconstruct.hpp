@@ -28,6 +28,7 @@ struct ReconstructReport {
   double voxel = 0;
   std::size_t active_voxels = 0, inside_voxels = 0;
   std::size_t winding_evaluations = 0;  ///< voxels whose sign took a winding number (the rest share a region's)
+  std::size_t sign_tests = 0;           ///< voxels whose sign was tested, by either method
   std::string sign_method;
   std::size_t feature_edges = 0, feature_lines = 0, feature_corners = 0;
   std::size_t features_snapped = 0, features_left = 0;
