@@ -415,25 +415,39 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
         }
       }
       // Tangential smoothing, then projection onto the input.
+      // (Each vertex reads only the current positions: in parallel, the same numbers.)
       std::vector<double> nx(free.size()), ny(free.size()), nz(free.size());
-      std::vector<uint32_t> ring;
+      parallel_blocks(free.size(), 4096, [&](std::size_t lo, std::size_t hi) {
+        std::vector<uint32_t> ring;
+        for (std::size_t i = lo; i < hi; ++i) {
+          const uint32_t v = free[i];
+          ring.clear();
+          one_ring(ct, m.tri, v, ring);
+          double sx = 0, sy = 0, sz = 0;
+          for (uint32_t w : ring) sx += m.x[w] - m.x[v], sy += m.y[w] - m.y[v], sz += m.z[w] - m.z[v];
+          const double inv = ring.empty() ? 0 : 1.0 / static_cast<double>(ring.size());
+          sx *= inv, sy *= inv, sz *= inv;
+          const auto n = vertex_normal(m, ct, v);
+          const double dn = sx * n[0] + sy * n[1] + sz * n[2];
+          nx[i] = m.x[v] + 0.5 * (sx - dn * n[0]);
+          ny[i] = m.y[v] + 0.5 * (sy - dn * n[1]);
+          nz[i] = m.z[v] + 0.5 * (sz - dn * n[2]);
+        }
+      });
+      // A move farther than max_move from the vertex is refused below, so the projection needs
+      // no answer farther than max_move plus the largest smoothing step from a smoothed
+      // position: a bounded search (several times faster) that refuses the same moves.
+      const double max_move = 0.5 * rep.voxel;
+      double step = 0;
       for (std::size_t i = 0; i < free.size(); ++i) {
         const uint32_t v = free[i];
-        ring.clear();
-        one_ring(ct, m.tri, v, ring);
-        double sx = 0, sy = 0, sz = 0;
-        for (uint32_t w : ring) sx += m.x[w] - m.x[v], sy += m.y[w] - m.y[v], sz += m.z[w] - m.z[v];
-        const double inv = ring.empty() ? 0 : 1.0 / static_cast<double>(ring.size());
-        sx *= inv, sy *= inv, sz *= inv;
-        const auto n = vertex_normal(m, ct, v);
-        const double dn = sx * n[0] + sy * n[1] + sz * n[2];
-        nx[i] = m.x[v] + 0.5 * (sx - dn * n[0]);
-        ny[i] = m.y[v] + 0.5 * (sy - dn * n[1]);
-        nz[i] = m.z[v] + 0.5 * (sz - dn * n[2]);
+        step = std::max(step, std::hypot(nx[i] - m.x[v], ny[i] - m.y[v], nz[i] - m.z[v]));
       }
+      QueryOptions reach;
+      reach.max_distance = (step + max_move) * (1 + 1e-9) + 1e-12 * diag;
       std::vector<SurfacePoint> proj(free.size());
       if (region_scene.empty()) {
-        target.closest_points(in, nx, ny, nz, proj);
+        target.closest_points(in, nx, ny, nz, proj, reach);
       } else {
         for (uint32_t r = 0; r < region_scene.size(); ++r) {
           std::vector<std::size_t> idx;
@@ -441,21 +455,21 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
           for (std::size_t i = 0; i < free.size(); ++i)
             if (vertex_region[free[i]] == r) idx.push_back(i), qx.push_back(nx[i]), qy.push_back(ny[i]), qz.push_back(nz[i]);
           std::vector<SurfacePoint> rp(idx.size());
-          region_scene[r]->closest_points(view(region_mesh[r]), qx, qy, qz, rp);
+          region_scene[r]->closest_points(view(region_mesh[r]), qx, qy, qz, rp, reach);
           for (std::size_t k = 0; k < idx.size(); ++k) proj[idx[k]] = rp[k];
         }
       }
       // A move is kept only when it is short (a vertex must not jump onto a part of the input
       // the reconstruction does not follow, a thin fin or the far side of a thin sheet) and
       // leaves every face around the vertex facing the way it did.
-      const double max_move = 0.5 * rep.voxel;
+      std::vector<std::array<double, 3>> before;
       for (std::size_t i = 0; i < free.size(); ++i) {
         const uint32_t v = free[i];
         if (proj[i].where == Location::none) continue;
         const std::array<double, 3> old{m.x[v], m.y[v], m.z[v]};
         const double dx = proj[i].point[0] - old[0], dy = proj[i].point[1] - old[1], dz = proj[i].point[2] - old[2];
         if (dx * dx + dy * dy + dz * dz > max_move * max_move) continue;
-        std::vector<std::array<double, 3>> before;
+        before.clear();
         for_each_fan_corner(ct, v, [&](uint32_t c) {
           before.push_back(face_unit_normal(m, m.tri[c], m.tri[next_corner(c)], m.tri[prev_corner(c)]));
         });
