@@ -36,7 +36,7 @@ inline bool boxes_overlap(const FloatBox& a, const FloatBox& b) {
 
 class FaceBoxTree {
  public:
-  static constexpr std::size_t kLeafFaces = 8;  // measured: 4 and 16 were 5-10% slower
+  static constexpr std::size_t kLeafFaces = 16;  // measured: 4 and 8 were 5-20% slower, 32 no faster
 
   /// The tree over `faces` (empty: every face of the mesh).
   explicit FaceBoxTree(const MeshView& mesh, std::span<const uint32_t> faces = {});

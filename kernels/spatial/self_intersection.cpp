@@ -141,16 +141,30 @@ std::vector<std::pair<uint32_t, uint32_t>> self_intersections(const MeshView& me
       auto& out = found[b];
       for (std::size_t l = b * kBlock; l < std::min(n, (b + 1) * kBlock) && out.size() < options.max_pairs; ++l) {
         const std::size_t p0 = l * FaceBoxTree::kLeafFaces, p1 = tree.leaf_end(l);
-        tree.for_each_leaf_overlap(tree.leaf_box(l), l, [&](std::size_t other) {
-          const std::size_t q1 = tree.leaf_end(other);
-          for (std::size_t p = p0; p < p1; ++p) {
-            const FloatBox& bp = tree.box(p);
-            for (std::size_t q = other == l ? p + 1 : other * FaceBoxTree::kLeafFaces; q < q1; ++q) {
-              if (!boxes_overlap(bp, tree.box(q))) continue;
-              const uint32_t f = tree.face(p), g = tree.face(q);
-              if (test(f, g) && out.size() < options.max_pairs) out.emplace_back(std::min(f, g), std::max(f, g));
-            }
+        const FloatBox& own = tree.leaf_box(l);
+        tree.for_each_leaf_overlap(own, l, [&](std::size_t other) {
+          auto decide = [&](std::size_t p, std::size_t q) {
+            if (!boxes_overlap(tree.box(p), tree.box(q))) return;
+            const uint32_t f = tree.face(p), g = tree.face(q);
+            if (test(f, g) && out.size() < options.max_pairs) out.emplace_back(std::min(f, g), std::max(f, g));
+          };
+          if (other == l) {
+            for (std::size_t p = p0; p < p1; ++p)
+              for (std::size_t q = p + 1; q < p1; ++q) decide(p, q);
+            return;
           }
+          // Two leaves overlap in a sliver, usually: only the faces of each that reach into the
+          // other leaf's box can pair (2 x 16 box tests, then the few pairs among those faces,
+          // instead of 256 pairs).
+          const FloatBox& theirs = tree.leaf_box(other);
+          std::size_t mine[FaceBoxTree::kLeafFaces], near[FaceBoxTree::kLeafFaces], nm = 0, nn = 0;
+          for (std::size_t p = p0; p < p1; ++p)
+            if (boxes_overlap(tree.box(p), theirs)) mine[nm++] = p;
+          if (nm == 0) return;
+          for (std::size_t q = other * FaceBoxTree::kLeafFaces; q < tree.leaf_end(other); ++q)
+            if (boxes_overlap(tree.box(q), own)) near[nn++] = q;
+          for (std::size_t i = 0; i < nm; ++i)
+            for (std::size_t j = 0; j < nn; ++j) decide(mine[i], near[j]);
         });
       }
     }
