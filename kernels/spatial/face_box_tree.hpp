@@ -13,7 +13,6 @@
 // exact test could confirm is lost.
 #pragma once
 
-
 #include <algorithm>
 #include <array>
 #include <cstdint>
