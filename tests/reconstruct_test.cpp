@@ -109,7 +109,7 @@ TEST(Reconstruct, SignMethodsAgreeOnAValidSurface) {
     std::vector<double> wx(x.size()), wy(x.size()), wz(x.size()), d(x.size());
     for (std::size_t i = 0; i < x.size(); ++i) wx[i] = x[i] + origin[0], wy[i] = y[i] + origin[1], wz[i] = z[i] + origin[2];
     kernels::signed_distances(mv, scene, normals, wx, wy, wz, d, 3 * voxel);
-    for (std::size_t i = 0; i < d.size(); ++i) out[i] = d[i] < 0 ? 1 : 0;
+    for (std::size_t i = 0; i < d.size(); ++i) out[i] = d[i] <= 0 ? 1 : 0;
   };
   const kernels::FieldSurface by_winding = kernels::level_set_surface(mv, origin, voxel, 2);
   const kernels::FieldSurface by_normals = kernels::level_set_surface(mv, origin, voxel, 2, inside);

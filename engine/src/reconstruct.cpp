@@ -151,7 +151,8 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
       std::vector<double> wx(x.size()), wy(y.size()), wz(z.size()), d(x.size());
       for (std::size_t i = 0; i < x.size(); ++i) wx[i] = x[i] + origin[0], wy[i] = y[i] + origin[1], wz[i] = z[i] + origin[2];
       signed_distances(in, target, normals, wx, wy, wz, d, 3 * rep.voxel);
-      for (std::size_t i = 0; i < d.size(); ++i) out[i] = d[i] < 0 ? 1 : 0;
+      // A point on the surface counts as inside, as a winding number of exactly 1/2 does.
+      for (std::size_t i = 0; i < d.size(); ++i) out[i] = d[i] <= 0 ? 1 : 0;
     };
     rep.sign_method =
         "angle-weighted pseudo-normal at the closest point (the input is a closed, manifold, outward, self-intersection-free "
