@@ -271,6 +271,29 @@ TEST(SelfIntersection, TouchingFacesAtMineCoordinatesAreFound) {
   }
 }
 
+// The box tree's float frame on meshes that strain it: every vertex at one point (zero-extent
+// boxes, equal Morton codes), and coordinates so large that x - origin overflows float to
+// infinity. The answer must still be the brute force's.
+TEST(SelfIntersection, DegenerateAndExtremeCoordinatesMatchBruteForce) {
+  Mesh point;
+  for (int i = 0; i < 40; ++i) point.add_vertex(500000.25, 7000000.5, 120.0);
+  for (uint32_t i = 0; i + 2 < 40; i += 3) point.add_face(i, i + 1, i + 2);
+  EXPECT_EQ(self_intersections(view(point)), brute_force_pairs(point));
+
+  Mesh huge = test::make_box(-1e300, -1e300, -1e300, 1e300, 1e300, 1e300);
+  const Mesh inner = test::make_box(-1, -1, -1, 1e299, 1e299, 1e299);
+  const auto off = static_cast<uint32_t>(huge.num_vertices());
+  for (std::size_t i = 0; i < inner.num_vertices(); ++i) huge.add_vertex(inner.x[i], inner.y[i], inner.z[i]);
+  for (uint32_t t : inner.tri) huge.tri.push_back(t + off);
+  // A face crossing the big box's +x side.
+  const auto b = static_cast<uint32_t>(huge.num_vertices());
+  huge.add_vertex(5e299, 0, 0), huge.add_vertex(2e300, 1e299, 0), huge.add_vertex(2e300, -1e299, 1e299);
+  huge.add_face(b, b + 1, b + 2);
+  const auto expected = brute_force_pairs(huge);
+  EXPECT_FALSE(expected.empty());
+  EXPECT_EQ(self_intersections(view(huge)), expected);
+}
+
 TEST(Scene, PatchedIndexAnswersLikeAFreshOne) {
   Mesh m = generate_orebody({.seed = 12, .triangles = 20000});
   Scene patched(view(m));

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "kernels/core/parallel.hpp"
 
@@ -56,10 +57,13 @@ FloatBox FaceBoxTree::box_of(const MeshView& m, uint32_t f) const {
   FloatBox b;
   const uint32_t a = m.tri[3 * f], c = m.tri[3 * f + 1], d = m.tri[3 * f + 2];
   const std::span<const double> axis[3] = {m.x, m.y, m.z};
+  // Clamped to float's range first (a conversion out of range is undefined in C++; clamping
+  // is monotone too, so the boxes stay conservative).
+  constexpr double kMax = std::numeric_limits<float>::max();
   for (int k = 0; k < 3; ++k) {
     const double p = axis[k][a], q = axis[k][c], r = axis[k][d];
-    b.lo[k] = static_cast<float>(std::min({p, q, r}) - origin_[k]);
-    b.hi[k] = static_cast<float>(std::max({p, q, r}) - origin_[k]);
+    b.lo[k] = static_cast<float>(std::clamp(std::min({p, q, r}) - origin_[k], -kMax, kMax));
+    b.hi[k] = static_cast<float>(std::clamp(std::max({p, q, r}) - origin_[k], -kMax, kMax));
   }
   return b;
 }
@@ -99,9 +103,10 @@ FaceBoxTree::FaceBoxTree(const MeshView& m, std::span<const uint32_t> faces) {
   Keys keys(n);
   float base[3], scale[3];
   for (int k = 0; k < 3; ++k) {
-    base[k] = static_cast<float>(ext.lo[k] - origin_[k]);
+    constexpr double kMax = std::numeric_limits<float>::max();
+    base[k] = static_cast<float>(std::clamp(ext.lo[k] - origin_[k], -kMax, kMax));
     const double span = ext.hi[k] - ext.lo[k];
-    scale[k] = span > 0 ? static_cast<float>(1023.0 / span) : 0.0f;
+    scale[k] = span > 0 ? static_cast<float>(std::min(1023.0 / span, 1e30)) : 0.0f;
   }
   parallel_blocks(n, 8192, [&](std::size_t lo, std::size_t hi) {
     for (std::size_t i = lo; i < hi; ++i) {
