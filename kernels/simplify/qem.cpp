@@ -17,6 +17,7 @@
 #include <numbers>
 #include <utility>
 
+#include "kernels/core/huge_page_allocator.hpp"
 #include "kernels/core/parallel.hpp"
 #include "kernels/geometry/predicates.hpp"
 #include "kernels/geometry/tri_tri_intersect.hpp"
@@ -290,13 +291,8 @@ class Simplifier {
     }
     const VertexCorners& vc = topo ? *topo->vertex_corners : own_vc;
     const CornerTable& ct = topo ? *topo->corner_table : own_ct;
-    if (topo) {
-      opp_ = ct.opp;
-      vcorner_ = ct.vcorner;
-    } else {
-      opp_ = std::move(own_ct.opp);
-      vcorner_ = std::move(own_ct.vcorner);
-    }
+    opp_.assign(ct.opp.begin(), ct.opp.end());
+    vcorner_.assign(ct.vcorner.begin(), ct.vcorner.end());
     const std::vector<EdgeStatus>& status = ct.edge_status;
 
     vflag_.assign(nv_, 0);
@@ -622,7 +618,7 @@ class Simplifier {
     return 1.52 * std::sqrt(area3_ / 3.0 / static_cast<double>(std::max<std::size_t>(alive_faces_, 1)));
   }
   void build_grid() {
-    std::vector<FBox>& box = gbox_;
+    Big<FBox>& box = gbox_;
     box.resize(nf_);
     parallel_blocks(nf_, kGrain, [&](std::size_t lo, std::size_t hi) {
       for (std::size_t f = lo; f < hi; ++f)
@@ -682,6 +678,10 @@ class Simplifier {
     ghead_.assign(cells, kNone);
     gpool_.clear();
     gnext_.clear();
+    // Room for the entries appended until the next rebuild (it comes once they outnumber the
+    // build's): no reallocation copies them meanwhile, and untouched room costs no memory.
+    gpool_.reserve(2 * gitems_.size() + 4096);
+    gnext_.reserve(2 * gitems_.size() + 4096);
   }
   /// Before a round's checks: rebuild when the appended entries outgrow the build or the faces
   /// have grown well past the cell size.
@@ -1417,14 +1417,18 @@ class Simplifier {
   double origin_[3] = {0, 0, 0};
   double cos_turn_ = 0, cos_feature_ = 0, bound2_ = kInf, area3_ = 0;
   double time_grid_ = 0, time_si_ = 0, time_select_ = 0, time_check_ = 0, time_apply_ = 0;
-  std::vector<double> x_, y_, z_;
-  std::vector<uint32_t> tri_, opp_, vcorner_, deg_;
-  std::vector<uint8_t> vflag_, fdead_;
-  mutable std::vector<uint8_t> cert_;  // star certificates (star_cert)
-  std::vector<Quadric> q_;
-  std::vector<float> ecost_, ccost_;
-  std::vector<uint32_t> cother_, cslot_, parent_, touch_, apex_, claim_, near_;
-  std::vector<std::array<uint32_t, 3>> skip_;
+  // The per-vertex and per-face state: written whole at setup, so on huge pages (a million-face
+  // mesh has ~300 MB of it; 4 KiB first-touch faults were a good part of the setup).
+  template <class T>
+  using State = std::vector<T, HugePageAllocator<T>>;
+  State<double> x_, y_, z_;
+  State<uint32_t> tri_, opp_, vcorner_, deg_;
+  State<uint8_t> vflag_, fdead_;
+  mutable State<uint8_t> cert_;  // star certificates (star_cert)
+  State<Quadric> q_;
+  State<float> ecost_, ccost_;
+  State<uint32_t> cother_, cslot_, parent_, touch_, apex_, claim_, near_;
+  State<std::array<uint32_t, 3>> skip_;
   std::vector<uint32_t> renamed_;  // the round's renamed corners, per job
   // Faces: the round in which each got its current geometry; for faces a collapse of the current
   // round moves, the job and where the moved face is in mf_.
@@ -1435,9 +1439,13 @@ class Simplifier {
   float glo_[3] = {0, 0, 0}, gtop_[3] = {0, 0, 0}, ginv_ = 1;
   double grid_edge_ = 0;
   uint32_t gn_[3] = {1, 1, 1};
-  std::vector<uint32_t> gstart_, ghead_, gnext_;
-  std::vector<GEntry> gitems_, gpool_;
-  std::vector<FBox> gbox_;
+  // Tens of megabytes rebuilt and appended to each round: huge pages (the first round's
+  // entries took ~0.9 s of first-touch faults on 4 KiB pages at 1M faces).
+  template <class T>
+  using Big = std::vector<T, HugePageAllocator<T>>;
+  Big<uint32_t> gstart_, ghead_, gnext_;
+  Big<GEntry> gitems_, gpool_;
+  Big<FBox> gbox_;
 };
 
 }  // namespace
