@@ -106,10 +106,7 @@ TEST(Reconstruct, SignMethodsAgreeOnAValidSurface) {
   const kernels::Scene scene(mv);
   const auto inside = [&](std::span<const double> x, std::span<const double> y, std::span<const double> z,
                           std::span<uint8_t> out) {
-    std::vector<double> wx(x.size()), wy(x.size()), wz(x.size()), d(x.size());
-    for (std::size_t i = 0; i < x.size(); ++i) wx[i] = x[i] + origin[0], wy[i] = y[i] + origin[1], wz[i] = z[i] + origin[2];
-    kernels::signed_distances(mv, scene, normals, wx, wy, wz, d, 3 * voxel);
-    for (std::size_t i = 0; i < d.size(); ++i) out[i] = d[i] <= 0 ? 1 : 0;
+    kernels::inside_by_pseudo_normals(mv, scene, normals, origin, 3 * voxel, x, y, z, out);
   };
   const kernels::FieldSurface by_winding = kernels::level_set_surface(mv, origin, voxel, 2);
   const kernels::FieldSurface by_normals = kernels::level_set_surface(mv, origin, voxel, 2, inside);

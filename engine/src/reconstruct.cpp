@@ -80,25 +80,6 @@ void samples(const Mesh& m, std::vector<double>& x, std::vector<double>& y, std:
   });
 }
 
-// Closest points of every sample: first within `reach` (a search that stops early), then
-// without a bound for the samples farther than that; the same answers as one unbounded search.
-void closest_samples(const Scene& scene, const MeshView& mesh, const std::vector<double>& x, const std::vector<double>& y,
-                     const std::vector<double>& z, double reach, std::vector<SurfacePoint>& out) {
-  out.assign(x.size(), SurfacePoint{});
-  QueryOptions near;
-  near.max_distance = reach;
-  scene.closest_points(mesh, x, y, z, out, near);
-  std::vector<uint32_t> far;
-  for (std::size_t i = 0; i < out.size(); ++i)
-    if (out[i].where == Location::none) far.push_back(static_cast<uint32_t>(i));
-  if (far.empty()) return;
-  std::vector<double> fx(far.size()), fy(far.size()), fz(far.size());
-  for (std::size_t k = 0; k < far.size(); ++k) fx[k] = x[far[k]], fy[k] = y[far[k]], fz[k] = z[far[k]];
-  std::vector<SurfacePoint> again(far.size());
-  scene.closest_points(mesh, fx, fy, fz, again);
-  for (std::size_t k = 0; k < far.size(); ++k) out[far[k]] = again[k];
-}
-
 }  // namespace
 
 ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
@@ -148,11 +129,7 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
   if (valid_closed) {
     normals = build_pseudo_normals(in, ict, ivc);
     inside = [&](std::span<const double> x, std::span<const double> y, std::span<const double> z, std::span<uint8_t> out) {
-      std::vector<double> wx(x.size()), wy(y.size()), wz(z.size()), d(x.size());
-      for (std::size_t i = 0; i < x.size(); ++i) wx[i] = x[i] + origin[0], wy[i] = y[i] + origin[1], wz[i] = z[i] + origin[2];
-      signed_distances(in, target, normals, wx, wy, wz, d, 3 * rep.voxel);
-      // A point on the surface counts as inside, as a winding number of exactly 1/2 does.
-      for (std::size_t i = 0; i < d.size(); ++i) out[i] = d[i] <= 0 ? 1 : 0;
+      inside_by_pseudo_normals(in, target, normals, origin, 3 * rep.voxel, x, y, z, out);
     };
     rep.sign_method =
         "angle-weighted pseudo-normal at the closest point (the input is a closed, manifold, outward, self-intersection-free "
@@ -509,8 +486,8 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     const Scene out_scene(view(m));
     std::vector<double> x, y, z;
     samples(input, x, y, z);
-    std::vector<SurfacePoint> a;
-    closest_samples(out_scene, view(m), x, y, z, 2 * p.edge, a);
+    std::vector<SurfacePoint> a(x.size());
+    closest_points_reach_first(out_scene, view(m), x, y, z, a, 2 * p.edge);
     // Distance of each sample to the nearest feature line, to report the error away from them.
     auto far_from_features = [&](const std::vector<double>& qx, const std::vector<double>& qy, const std::vector<double>& qz) {
       std::vector<uint8_t> far(qx.size(), 1);
@@ -529,8 +506,8 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
       sum += a[i].distance;
     }
     samples(m, x, y, z);
-    std::vector<SurfacePoint> b;
-    closest_samples(target, in, x, y, z, 2 * p.edge, b);
+    std::vector<SurfacePoint> b(x.size());
+    closest_points_reach_first(target, in, x, y, z, b, 2 * p.edge);
     const auto far_b = far_from_features(x, y, z);
     for (std::size_t i = 0; i < b.size(); ++i) {
       rep.hausdorff_output_to_input = std::max(rep.hausdorff_output_to_input, b[i].distance);

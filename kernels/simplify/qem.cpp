@@ -291,8 +291,13 @@ class Simplifier {
     }
     const VertexCorners& vc = topo ? *topo->vertex_corners : own_vc;
     const CornerTable& ct = topo ? *topo->corner_table : own_ct;
-    opp_.assign(ct.opp.begin(), ct.opp.end());
-    vcorner_.assign(ct.vcorner.begin(), ct.vcorner.end());
+    if (topo) {
+      opp_ = ct.opp;
+      vcorner_ = ct.vcorner;
+    } else {
+      opp_ = std::move(own_ct.opp);
+      vcorner_ = std::move(own_ct.vcorner);
+    }
     const std::vector<EdgeStatus>& status = ct.edge_status;
 
     vflag_.assign(nv_, 0);
@@ -1422,7 +1427,8 @@ class Simplifier {
   template <class T>
   using State = std::vector<T, HugePageAllocator<T>>;
   State<double> x_, y_, z_;
-  State<uint32_t> tri_, opp_, vcorner_, deg_;
+  State<uint32_t> tri_, deg_;
+  std::vector<uint32_t> opp_, vcorner_;  // taken over from the corner table (moved, not copied)
   State<uint8_t> vflag_, fdead_;
   mutable State<uint8_t> cert_;  // star certificates (star_cert)
   State<Quadric> q_;

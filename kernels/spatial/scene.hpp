@@ -107,6 +107,13 @@ class Scene {
   std::unique_ptr<Impl> impl_;
 };
 
+/// Closest points searched within `reach` first (a search that stops early: several times
+/// faster when most points lie that close), then without a bound for the points beyond it; the
+/// same answers as one unbounded search. `options.max_distance` is ignored.
+void closest_points_reach_first(const Scene& scene, const MeshView& mesh, std::span<const double> x,
+                                std::span<const double> y, std::span<const double> z, std::span<SurfacePoint> out,
+                                double reach, QueryOptions options = {});
+
 /// Classifies a barycentric point on face f as vertex, edge or face within the relative
 /// tolerance, snapping the weights and recomputing the point in double from the vertices.
 void classify_surface_point(const MeshView& mesh, uint32_t f, double rel_tolerance, SurfacePoint& sp);

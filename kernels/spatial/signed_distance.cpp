@@ -60,21 +60,7 @@ void signed_distances(const MeshView& mesh, const Scene& scene, const PseudoNorm
   // point lies on, or the pseudo-normal of a neighbouring feature could give the wrong sign.
   QueryOptions options;
   options.rel_tolerance = 0;
-  options.max_distance = reach;
-  scene.closest_points(mesh, x, y, z, sp, options);
-  // Points beyond the reach: once more without a bound (the same answers as one unbounded search).
-  std::vector<uint32_t> beyond;
-  if (std::isfinite(reach))
-    for (std::size_t i = 0; i < sp.size(); ++i)
-      if (sp[i].where == Location::none) beyond.push_back(static_cast<uint32_t>(i));
-  if (!beyond.empty()) {
-    std::vector<double> bx(beyond.size()), by(beyond.size()), bz(beyond.size());
-    for (std::size_t k = 0; k < beyond.size(); ++k) bx[k] = x[beyond[k]], by[k] = y[beyond[k]], bz[k] = z[beyond[k]];
-    std::vector<SurfacePoint> again(beyond.size());
-    options.max_distance = std::numeric_limits<double>::infinity();
-    scene.closest_points(mesh, bx, by, bz, again, options);
-    for (std::size_t k = 0; k < beyond.size(); ++k) sp[beyond[k]] = again[k];
-  }
+  closest_points_reach_first(scene, mesh, x, y, z, sp, reach, options);
   parallel_blocks(x.size(), 4096, [&](std::size_t lo, std::size_t hi) {
     for (std::size_t i = lo; i < hi; ++i) {
       const SurfacePoint& s = sp[i];
@@ -98,6 +84,15 @@ void signed_distances(const MeshView& mesh, const Scene& scene, const PseudoNorm
       out[i] = dot(d, normal) < 0 ? -s.distance : s.distance;
     }
   });
+}
+
+void inside_by_pseudo_normals(const MeshView& mesh, const Scene& scene, const PseudoNormals& normals,
+                              const std::array<double, 3>& origin, double reach, std::span<const double> x,
+                              std::span<const double> y, std::span<const double> z, std::span<uint8_t> inside) {
+  std::vector<double> wx(x.size()), wy(x.size()), wz(x.size()), d(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) wx[i] = x[i] + origin[0], wy[i] = y[i] + origin[1], wz[i] = z[i] + origin[2];
+  signed_distances(mesh, scene, normals, wx, wy, wz, d, reach);
+  for (std::size_t i = 0; i < d.size(); ++i) inside[i] = d[i] <= 0 ? 1 : 0;
 }
 
 }  // namespace lode::kernels
