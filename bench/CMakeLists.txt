@@ -14,6 +14,9 @@ foreach(bench_file ${LODE_BENCH_FILES})
   target_link_libraries(bench_${short} PRIVATE lode_bench_support benchmark::benchmark_main)
   target_compile_options(bench_${short} PRIVATE ${LODE_WARNINGS} -Wno-conversion)
 endforeach()
+# bench_update runs the command itself as a process too (BM_UpdateProcess: its peak memory).
+target_compile_definitions(bench_update PRIVATE LODE_BINARY="$<TARGET_FILE:lode>")
+add_dependencies(bench_update lode)
 
 # Lode against CGAL in one process (bench/cgal_compare.cpp). Only when Debian's libcgal-dev is
 # installed, and never part of the default build (it takes minutes to compile): scripts/bench.sh

@@ -5,9 +5,18 @@
 // fixed ROI.
 #include <benchmark/benchmark.h>
 
+#include <spawn.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "engine/src/mesh_view.hpp"
 #include "kernels/deform/laplacian_deform.hpp"
@@ -60,7 +69,7 @@ static void BM_UpdateCommand(benchmark::State& state) {
   io::write_polylines(lines, dir / "lines.csv");
   UpdateParams p;
   p.rings = kAcceptanceRings;
-  double peak = 0, input_bytes = 0;
+  double peak = 0, input_bytes = 0, solver_bytes = 0;
   for (auto _ : state) {
     state.PauseTiming();
     bench::reset_peak_rss();
@@ -71,6 +80,7 @@ static void BM_UpdateCommand(benchmark::State& state) {
     const Polylines l = io::read_polylines(dir / "lines.csv");
     const UpdateResult r = update(std::move(in), l, p);
     io::write_mesh(r.mesh, dir / "out.ply");
+    solver_bytes = static_cast<double>(r.report.deform_solver_bytes);
     state.PauseTiming();
     peak = std::max(peak, static_cast<double>(bench::peak_rss_bytes() - base));
     state.ResumeTiming();
@@ -80,9 +90,75 @@ static void BM_UpdateCommand(benchmark::State& state) {
   state.counters["peak_MB"] = peak / (1024.0 * 1024.0);
   state.counters["peak_bytes_per_triangle"] = peak / static_cast<double>(m.num_faces());
   state.counters["peak_over_input_buffers"] = peak / input_bytes;
+  // Issue 7's line: the peak stays under 3x the input's buffers plus the ROI solver (its systems
+  // and factors as the deformation reports them). Below 1 holds.
+  state.counters["solver_MB"] = solver_bytes / (1024.0 * 1024.0);
+  state.counters["peak_over_budget"] = peak / (3.0 * input_bytes + solver_bytes);
   std::filesystem::remove_all(dir);
 }
 BENCHMARK(BM_UpdateCommand)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+
+namespace {
+
+// Runs the lode binary with `args` and returns its peak resident set (ru_maxrss) in bytes, or 0
+// when it could not be run or did not exit 0.
+std::size_t run_lode_peak(const std::vector<std::string>& args) {
+  std::vector<std::string> argv_s{LODE_BINARY};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& a : argv_s) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  if (posix_spawn(&pid, LODE_BINARY, nullptr, nullptr, argv.data(), environ) != 0) return 0;
+  int status = 0;
+  rusage use{};
+  if (wait4(pid, &status, 0, &use) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0) return 0;
+  return static_cast<std::size_t>(use.ru_maxrss) * 1024;
+}
+
+}  // namespace
+
+// Issue 7's memory line measured on the command itself: `lode update` on the 1M model as a
+// process of its own, its peak resident set (ru_maxrss) less that of `lode --version` (the
+// binary and its libraries loaded), against 3x the input's buffers plus the ROI solver the
+// report gives. A fresh process, as in production: in BM_UpdateCommand the heap carries what
+// the benchmarks before it left (glibc's mmap threshold, raised by every large block freed,
+// puts later blocks on the heap, where freed ones stay), and its figure depends on the order.
+static void BM_UpdateProcess(benchmark::State& state) {
+  const Mesh& m = bench::orebody(1000000);
+  const Polylines lines = bench::acceptance_lines(1000000, 5.0);
+  const auto dir = std::filesystem::temp_directory_path() / "lode-bench-update-process";
+  std::filesystem::create_directories(dir);
+  io::write_mesh(m, dir / "in.ply");
+  io::write_polylines(lines, dir / "lines.csv");
+  const double input_bytes = static_cast<double>(m.x.size() * 3 * sizeof(double) + m.tri.size() * sizeof(uint32_t));
+  const std::size_t loaded = run_lode_peak({"--version"});
+  double peak = 0, solver_bytes = 0;
+  bool ok = loaded > 0;
+  for (auto _ : state) {
+    const std::size_t rss =
+        run_lode_peak({"update", "--mesh", (dir / "in.ply").string(), "--lines", (dir / "lines.csv").string(), "--out",
+                       (dir / "out.ply").string(), "--report", (dir / "report.json").string(), "--rings",
+                       std::to_string(kAcceptanceRings), "--quiet"});
+    if (rss == 0) ok = false;
+    peak = std::max(peak, static_cast<double>(rss) - static_cast<double>(loaded));
+  }
+  std::ifstream in(dir / "report.json");
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string report = text.str();
+  const std::size_t at = report.find("\"deform_solver_bytes\":");
+  if (at == std::string::npos) ok = false;
+  else solver_bytes = std::strtod(report.c_str() + at + 22, nullptr);
+  if (!ok) state.SkipWithError(("lode update did not run (see " + dir.string() + ")").c_str());
+  state.counters["peak_MB"] = peak / (1024.0 * 1024.0);
+  state.counters["loaded_MB"] = static_cast<double>(loaded) / (1024.0 * 1024.0);
+  state.counters["solver_MB"] = solver_bytes / (1024.0 * 1024.0);
+  state.counters["peak_over_input_buffers"] = peak / input_bytes;
+  state.counters["peak_over_budget"] = peak / (3.0 * input_bytes + solver_bytes);
+  if (ok) std::filesystem::remove_all(dir);
+}
+BENCHMARK(BM_UpdateProcess)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 
 // The deformation stage alone on a ~55,000-vertex ROI of the 1M model: assembly, one
 // factorization per component and the three-coordinate solve.

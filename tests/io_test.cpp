@@ -22,6 +22,7 @@
 
 #include "engine/io/text_scanner.hpp"
 #include "lode/error.hpp"
+#include "lode/generate.hpp"
 #include "lode/io.hpp"
 
 namespace fs = std::filesystem;
@@ -862,6 +863,33 @@ TEST_F(IoTest, WriteFileAtomicallyFailuresAreIoErrorsNamingThePath) {
     EXPECT_THROW(lode::io::write_file_atomically(path("locked") / "out.obj", "x"), lode::IoError);
     fs::permissions(path("locked"), fs::perms::owner_all);
   }
+}
+
+// The streamed writers (PLY, STL) write in pieces of about 1 MB: a mesh of several pieces comes
+// back exact, and an AtomicFileWriter given up before commit() leaves the old target whole and
+// no temporary behind.
+TEST_F(IoTest, StreamedWritesAreWholeOrNothing) {
+  const Mesh m = lode::generate_orebody({.seed = 3, .triangles = 120000});  // ~3 MB of binary PLY
+  for (const char* name : {"big.ply", "big_ascii.ply", "big.stl"}) {
+    lode::io::WriteOptions o;
+    o.binary = std::string(name) != "big_ascii.ply";
+    lode::io::write_mesh(m, path(name), o);
+    const Mesh back = lode::io::read_mesh(path(name));
+    ASSERT_EQ(back.num_faces(), m.num_faces()) << name;
+    if (std::string(name) != "big.stl") {  // STL welds by float position; PLY keeps everything
+      EXPECT_EQ(back.x, m.x) << name;
+      EXPECT_EQ(back.z, m.z) << name;
+      EXPECT_EQ(back.tri, m.tri) << name;
+    }
+  }
+  write_all(path("kept.ply"), "old");
+  {
+    lode::io::AtomicFileWriter w(path("kept.ply"));
+    w.write(std::string(3u << 20, 'x'));
+  }  // destroyed without commit, as when an exception unwinds a writer
+  EXPECT_EQ(read_all(path("kept.ply")), "old");
+  for (const auto& e : fs::directory_iterator(dir_))
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
 }
 
 TEST_F(IoTest, EnsureNotSameFile) {

@@ -35,10 +35,20 @@ double brute_force_distance(const Mesh& m, double x, double y, double z) {
 
 }  // namespace
 
-TEST(Scene, ClosestPointsMatchBruteForceAtMineCoordinates) {
+// Every build of the index answers the same: the trees differ, the answers are exact.
+class SceneBuilds : public ::testing::TestWithParam<SceneBuild> {};
+INSTANTIATE_TEST_SUITE_P(Builds, SceneBuilds,
+                         ::testing::Values(SceneBuild::balanced, SceneBuild::fast_build, SceneBuild::compact),
+                         [](const auto& p) {
+                           return std::string(p.param == SceneBuild::balanced     ? "balanced"
+                                              : p.param == SceneBuild::fast_build ? "fast_build"
+                                                                                     : "compact");
+                         });
+
+TEST_P(SceneBuilds, ClosestPointsMatchBruteForceAtMineCoordinates) {
   const Mesh m = generate_orebody({.seed = 7, .triangles = 4000});
   const MeshView mv = view(m);
-  const Scene scene(mv);
+  const Scene scene(mv, GetParam());
   std::mt19937_64 rng(42);
   std::uniform_real_distribution<double> ux(m.x[0] - 700, m.x[0] + 700), uy(m.y[0] - 400, m.y[0] + 400),
       uz(150, 350);
@@ -94,10 +104,10 @@ TEST(Scene, MaxDistanceLeavesFarQueriesUnmatched) {
   EXPECT_EQ(out[1].where, Location::none);
 }
 
-TEST(Scene, RaysHitNearestInEitherSense) {
+TEST_P(SceneBuilds, RaysHitNearestInEitherSense) {
   const Mesh m = test::make_box(500000, 7000000, 0, 500010, 7000010, 10);
   const MeshView mv = view(m);
-  const Scene scene(mv);
+  const Scene scene(mv, GetParam());
   // From inside, below the centre: nearest along +-z is the bottom face 3 m away.
   const std::vector<double> x{500005.25, 500005.25, 500020}, y{7000005.5, 7000005.5, 7000005}, z{3, 3, 5};
   std::vector<SurfacePoint> both(3), fwd(3);
@@ -126,9 +136,9 @@ TEST(Scene, BatchesAreDeterministic) {
   }
 }
 
-TEST(Scene, RefitFollowsMovedVertices) {
+TEST_P(SceneBuilds, RefitFollowsMovedVertices) {
   Mesh m = test::make_box(0, 0, 0, 1, 1, 1);
-  Scene scene(view(m));
+  Scene scene(view(m), GetParam());
   for (double& z : m.z) z += 10;
   scene.refit(view(m));
   const std::vector<double> x{0.5}, y{0.5}, z{12};
@@ -294,9 +304,9 @@ TEST(SelfIntersection, DegenerateAndExtremeCoordinatesMatchBruteForce) {
   EXPECT_EQ(self_intersections(view(huge)), expected);
 }
 
-TEST(Scene, PatchedIndexAnswersLikeAFreshOne) {
+TEST_P(SceneBuilds, PatchedIndexAnswersLikeAFreshOne) {
   Mesh m = generate_orebody({.seed = 12, .triangles = 20000});
-  Scene patched(view(m));
+  Scene patched(view(m), GetParam());
   // Move a cap of vertices outward and split some faces, as an update does.
   std::vector<uint32_t> changed;
   std::vector<uint8_t> moved(m.num_vertices(), 0);
@@ -337,4 +347,70 @@ TEST(Scene, PatchedIndexAnswersLikeAFreshOne) {
     ASSERT_EQ(a[i].face, b[i].face) << i;
     ASSERT_EQ(a[i].distance, b[i].distance) << i;
   }
+}
+
+// Rays through the shared vertices and edges of a jittered grid at mine coordinates all hit, at
+// the right height, in every build (the compact build's leaves test faces in double, with a
+// slack so that a ray through an edge cannot miss both of its faces by a rounding).
+TEST_P(SceneBuilds, RaysThroughEdgesAndVerticesAlwaysHit) {
+  Mesh m;
+  const int n = 30;
+  auto px = [](int i, int j) { return 500000.37 + 1.1 * i + 0.013 * std::sin(1.7 * i + 0.3 * j); };
+  auto py = [](int i, int j) { return 7000000.91 + 0.9 * j + 0.011 * std::cos(0.9 * i - 1.3 * j); };
+  auto pz = [](int i, int j) { return 212.5 + 0.01 * i - 0.02 * j + 0.07 * std::sin(0.5 * i * j); };
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) m.add_vertex(px(i, j), py(i, j), pz(i, j));
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const auto v = static_cast<uint32_t>(j * (n + 1) + i);
+      m.add_face(v, v + 1, v + n + 2);
+      m.add_face(v, v + n + 2, v + n + 1);
+    }
+  const MeshView mv = view(m);
+  const Scene scene(mv, GetParam());
+  std::vector<double> x, y, z, h;
+  for (int j = 1; j < n; ++j)
+    for (int i = 1; i < n; ++i) {
+      // the vertex, points along its edge to (i + 1, j) and along its diagonal to (i + 1, j + 1)
+      x.push_back(px(i, j)), y.push_back(py(i, j)), z.push_back(300), h.push_back(pz(i, j));
+      for (double t : {0.5, 1.0 / 3.0, 0.7}) {
+        x.push_back((1 - t) * px(i, j) + t * px(i + 1, j)), y.push_back((1 - t) * py(i, j) + t * py(i + 1, j));
+        z.push_back(300), h.push_back((1 - t) * pz(i, j) + t * pz(i + 1, j));
+        x.push_back((1 - t) * px(i, j) + t * px(i + 1, j + 1)), y.push_back((1 - t) * py(i, j) + t * py(i + 1, j + 1));
+        z.push_back(300), h.push_back((1 - t) * pz(i, j) + t * pz(i + 1, j + 1));
+      }
+    }
+  std::vector<SurfacePoint> out(x.size());
+  scene.ray_hits(mv, x, y, z, {0, 0, -1}, RaySense::forward, out);
+  for (std::size_t q = 0; q < x.size(); ++q) {
+    ASSERT_NE(out[q].where, Location::none) << "ray " << q << " missed";
+    EXPECT_NEAR(out[q].point[2], h[q], 1e-7) << q;
+    EXPECT_NEAR(out[q].distance, 300 - h[q], 1e-7) << q;
+  }
+}
+
+// The region check against the resident index finds the pairs the whole-mesh check finds, in
+// every build: a fold pushed through the other side of a thin orebody.
+TEST_P(SceneBuilds, RegionPairsMatchTheWholeMeshCheck) {
+  Mesh m = generate_orebody({.seed = 5, .triangles = 6000});
+  double zmin = INFINITY, zmax = -INFINITY;
+  for (double z : m.z) zmin = std::min(zmin, z), zmax = std::max(zmax, z);
+  const double mid = 0.5 * (zmin + zmax);
+  std::vector<uint32_t> region;
+  // Push the top's highest vertices far down, through the bottom.
+  std::vector<uint8_t> moved(m.num_vertices(), 0);
+  for (std::size_t v = 0; v < m.num_vertices(); ++v)
+    if (m.z[v] > zmax - 0.1 * (zmax - zmin)) m.z[v] = zmin - 0.2 * (mid - zmin), moved[v] = 1;
+  for (std::size_t f = 0; f < m.num_faces(); ++f)
+    if (moved[m.tri[3 * f]] || moved[m.tri[3 * f + 1]] || moved[m.tri[3 * f + 2]]) region.push_back(static_cast<uint32_t>(f));
+  ASSERT_FALSE(region.empty());
+  const Scene scene(view(m), GetParam());
+  auto pairs = scene.intersecting_pairs(view(m), region);
+  std::vector<std::pair<uint32_t, uint32_t>> expected;
+  std::vector<uint8_t> in_region(m.num_faces(), 0);
+  for (uint32_t f : region) in_region[f] = 1;
+  for (const auto& pr : self_intersections(view(m)))
+    if (in_region[pr.first] || in_region[pr.second]) expected.push_back(pr);
+  ASSERT_FALSE(expected.empty());
+  EXPECT_EQ(pairs, expected);
 }

@@ -35,6 +35,7 @@ Json update_report_json(const UpdateReport& r) {
   j["weights"] = r.weights;
   j["solver"] = r.solver;
   j["deform_s"] = {{"assemble", r.deform_assemble_s}, {"factor", r.deform_factor_s}, {"solve", r.deform_solve_s}};
+  j["deform_solver_bytes"] = r.deform_solver_bytes;
   j["vertices_moved"] = r.vertices_moved;
   j["max_displacement"] = r.max_displacement;
   j["max_projection_distance"] = r.max_projection_distance;

@@ -202,11 +202,19 @@ void write_mesh(const Mesh& mesh, const std::filesystem::path& path, const Write
                        mesh_extensions + ")");
   }
   detail::validate_mesh_for_write(mesh, name);
+  // The formats of large binary meshes stream to the file; the others are built in memory.
+  if (format == Format::ply || format == Format::stl) {
+    AtomicFileWriter out(path);
+    if (format == Format::ply) detail::write_ply_mesh(mesh, options.binary, out);
+    else detail::write_stl_mesh(mesh, options.binary, name, out);
+    out.commit();
+    return;
+  }
   std::string bytes;
   switch (format) {
     case Format::obj: bytes = detail::write_obj_mesh(mesh); break;
-    case Format::ply: bytes = detail::write_ply_mesh(mesh, options.binary); break;
-    case Format::stl: bytes = detail::write_stl_mesh(mesh, options.binary, name); break;
+    case Format::ply:
+    case Format::stl: break;
     case Format::off: bytes = detail::write_off_mesh(mesh); break;
     case Format::ts: bytes = detail::write_gocad_tsurf(mesh, stem_of(path)); break;
     case Format::dxf: bytes = detail::write_dxf_mesh(mesh); break;

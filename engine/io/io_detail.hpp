@@ -12,6 +12,7 @@
 #include <string_view>
 #include <type_traits>
 
+#include "lode/io.hpp"
 #include "lode/mesh.hpp"
 
 namespace lode::io::detail {
@@ -37,10 +38,12 @@ std::string write_obj_mesh(const Mesh& mesh);
 std::string write_obj_polylines(const Polylines& lines);
 
 Mesh read_ply_mesh(std::string_view bytes, const std::string& name);
-std::string write_ply_mesh(const Mesh& mesh, bool binary);
+/// Streams to `file` (in pieces of about 1 MB).
+void write_ply_mesh(const Mesh& mesh, bool binary, AtomicFileWriter& file);
 
 Mesh read_stl_mesh(std::string_view bytes, const std::string& name);
-std::string write_stl_mesh(const Mesh& mesh, bool binary, const std::string& name);
+/// Streams to `file` (in pieces of about 1 MB).
+void write_stl_mesh(const Mesh& mesh, bool binary, const std::string& name, AtomicFileWriter& file);
 
 Mesh read_off_mesh(std::string_view bytes, const std::string& name);
 std::string write_off_mesh(const Mesh& mesh);

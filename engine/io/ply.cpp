@@ -578,10 +578,18 @@ Mesh read_ply_mesh(std::string_view bytes, const std::string& name) {
   return mesh;
 }
 
-std::string write_ply_mesh(const Mesh& mesh, bool binary) {
+void write_ply_mesh(const Mesh& mesh, bool binary, AtomicFileWriter& file) {
+  // Written in pieces of about kPiece bytes: a 1M-face mesh is 25 MB of binary PLY, and holding
+  // it whole beside the mesh was the peak of `lode update` (issue 7's memory line).
+  constexpr std::size_t kPiece = std::size_t{1} << 20;
   std::string out;
+  out.reserve(kPiece + 256);
+  auto flush = [&](bool always) {
+    if (!always && out.size() < kPiece) return;
+    file.write(out);
+    out.clear();
+  };
   if (!binary) {
-    reserve_big(out, mesh.x.size() * 60 + mesh.tri.size() * 8 + 256);
     append_header(out, mesh, "ascii");
     for (std::size_t i = 0; i < mesh.x.size(); ++i) {
       append_double(out, mesh.x[i]);
@@ -590,6 +598,7 @@ std::string write_ply_mesh(const Mesh& mesh, bool binary) {
       out += ' ';
       append_double(out, mesh.z[i]);
       out += '\n';
+      flush(false);
     }
     for (std::size_t f = 0; f + 2 < mesh.tri.size(); f += 3) {
       out += "3 ";
@@ -599,27 +608,38 @@ std::string write_ply_mesh(const Mesh& mesh, bool binary) {
       out += ' ';
       append_uint(out, mesh.tri[f + 2]);
       out += '\n';
+      flush(false);
     }
-    return out;
+    flush(true);
+    return;
   }
   append_header(out, mesh, "binary_little_endian");
-  const std::size_t header_size = out.size();
+  flush(true);
+  constexpr std::size_t kVertices = kPiece / 24, kFaces = kPiece / 13;
+  for (std::size_t lo = 0; lo < mesh.x.size(); lo += kVertices) {
+    const std::size_t hi = std::min(mesh.x.size(), lo + kVertices);
+    out.resize((hi - lo) * 24);
+    char* p = out.data();
+    for (std::size_t i = lo; i < hi; ++i, p += 24) {
+      store_le(p, mesh.x[i]);
+      store_le(p + 8, mesh.y[i]);
+      store_le(p + 16, mesh.z[i]);
+    }
+    flush(true);
+  }
   const std::size_t faces = mesh.num_faces();
-  reserve_big(out, header_size + mesh.x.size() * 24 + faces * 13);
-  out.resize(header_size + mesh.x.size() * 24 + faces * 13);
-  char* p = out.data() + header_size;
-  for (std::size_t i = 0; i < mesh.x.size(); ++i, p += 24) {
-    store_le(p, mesh.x[i]);
-    store_le(p + 8, mesh.y[i]);
-    store_le(p + 16, mesh.z[i]);
+  for (std::size_t lo = 0; lo < faces; lo += kFaces) {
+    const std::size_t hi = std::min(faces, lo + kFaces);
+    out.resize((hi - lo) * 13);
+    char* p = out.data();
+    for (std::size_t f = lo; f < hi; ++f, p += 13) {
+      *p = 3;
+      store_le(p + 1, mesh.tri[3 * f]);
+      store_le(p + 5, mesh.tri[3 * f + 1]);
+      store_le(p + 9, mesh.tri[3 * f + 2]);
+    }
+    flush(true);
   }
-  for (std::size_t f = 0; f < faces; ++f, p += 13) {
-    *p = 3;
-    store_le(p + 1, mesh.tri[3 * f]);
-    store_le(p + 5, mesh.tri[3 * f + 1]);
-    store_le(p + 9, mesh.tri[3 * f + 2]);
-  }
-  return out;
 }
 
 }  // namespace lode::io::detail

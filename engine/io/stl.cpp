@@ -242,7 +242,7 @@ Mesh read_stl_mesh(std::string_view bytes, const std::string& name) {
                 std::to_string(bytes.size()) + " bytes (and it is not an ASCII STL)");
 }
 
-std::string write_stl_mesh(const Mesh& mesh, bool binary, const std::string& name) {
+void write_stl_mesh(const Mesh& mesh, bool binary, const std::string& name, AtomicFileWriter& file) {
   const std::size_t faces = mesh.num_faces();
   // Check float32 range first so nothing is written with an infinite corner.
   for (std::size_t i = 0; i < mesh.x.size(); ++i) {
@@ -254,15 +254,20 @@ std::string write_stl_mesh(const Mesh& mesh, bool binary, const std::string& nam
   std::string out;
   if (binary) {
     if (faces > UINT32_MAX) fail_file("cannot write " + name, "more than 2^32-1 triangles for binary STL");
-    reserve_big(out, header_bytes + facet_bytes * faces);
-    out.resize(header_bytes + facet_bytes * faces);
     // The header must not begin with "solid", or some readers take the file for ASCII.
     std::string header = "binary STL written by lode";
     header.resize(80, ' ');
+    out.resize(header_bytes);
     std::memcpy(out.data(), header.data(), 80);
     store_le(out.data() + 80, static_cast<uint32_t>(faces));
-    char* p = out.data() + header_bytes;
-    for (std::size_t f = 0; f < faces; ++f, p += facet_bytes) {
+    file.write(out);
+    // In pieces of ~1 MB (binary STL is 50 bytes a face: 50 MB for a 1M-face mesh).
+    constexpr std::size_t kFacets = (std::size_t{1} << 20) / facet_bytes;
+    for (std::size_t lo = 0; lo < faces; lo += kFacets) {
+    const std::size_t hi = std::min(faces, lo + kFacets);
+    out.resize((hi - lo) * facet_bytes);
+    char* p = out.data();
+    for (std::size_t f = lo; f < hi; ++f, p += facet_bytes) {
       const auto normal = unit_normal(mesh, f);
       for (int a = 0; a < 3; ++a) store_le(p + 4 * a, normal[static_cast<std::size_t>(a)]);
       for (std::size_t k = 0; k < 3; ++k) {
@@ -273,11 +278,14 @@ std::string write_stl_mesh(const Mesh& mesh, bool binary, const std::string& nam
       }
       store_le(p + 48, uint16_t{0});
     }
-    return out;
+    file.write(out);
+    }
+    return;
   }
-  reserve_big(out, faces * 200 + 64);
+  out.reserve((std::size_t{1} << 20) + 512);
   out += "solid lode\n";
   for (std::size_t f = 0; f < faces; ++f) {
+    if (out.size() >= (std::size_t{1} << 20)) file.write(out), out.clear();
     const auto normal = unit_normal(mesh, f);
     out += "  facet normal ";
     append_float(out, normal[0]);
@@ -300,7 +308,7 @@ std::string write_stl_mesh(const Mesh& mesh, bool binary, const std::string& nam
     out += "    endloop\n  endfacet\n";
   }
   out += "endsolid lode\n";
-  return out;
+  file.write(out);
 }
 
 }  // namespace lode::io::detail

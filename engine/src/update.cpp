@@ -157,7 +157,7 @@ Model::Model(Mesh mesh, bool one_shot) : impl_(std::make_unique<Impl>()) {
   m.ct.opp.reserve(m.ct.opp.size() + 3 * extra_f);
   m.ct.edge_status.reserve(m.ct.edge_status.size() + 3 * extra_f);
   m.mark.assign(m.mesh.num_vertices() + extra_v, 0);
-  m.scene = std::make_unique<Scene>(view(m.mesh), one_shot ? SceneBuild::fast_build : SceneBuild::balanced);
+  m.scene = std::make_unique<Scene>(view(m.mesh), one_shot ? SceneBuild::fast_build : SceneBuild::compact);
   m.mean_edge = mean_edge_length(view(m.mesh));
   const Box3 box = face_bounding_box(view(m.mesh));
   m.diagonal = box.diagonal();
@@ -402,6 +402,7 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
     rep.deform_assemble_s = ds.assemble_s;
     rep.deform_factor_s = ds.factor_s;
     rep.deform_solve_s = ds.solve_s;
+    rep.deform_solver_bytes = ds.solver_bytes;
     rep.energy = params.energy == Energy::bilaplacian ? "bilaplacian" : "laplacian";
     rep.weights = params.weights == Weights::uniform ? "uniform" : "cotangent";
     rep.solver = std::string(backend_name(SpdSolver(dp.backend).backend()));

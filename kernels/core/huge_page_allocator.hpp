@@ -9,6 +9,7 @@
 #include <sys/mman.h>
 
 #include <cstddef>
+#include <cstdint>
 #include <cstdlib>
 #include <new>
 
@@ -27,9 +28,19 @@ struct HugePageAllocator {
     if (n > static_cast<std::size_t>(-1) / sizeof(T)) throw std::bad_array_new_length();
     const std::size_t bytes = n * sizeof(T);
     if (bytes < kHuge) return static_cast<T*>(::operator new(bytes, std::align_val_t{alignof(T)}));
+    // Mapped directly, not through malloc: glibc raises its mmap threshold to the size of any
+    // mapped block it frees, after which blocks up to that size come from its heap and stay
+    // with the process when freed (a 1M-face update then kept ~10 MB of freed sort keys).
+    // A 2 MiB-aligned block is cut from a mapping 2 MiB longer, the ends given back.
     const std::size_t rounded = (bytes + kHuge - 1) & ~(kHuge - 1);
-    void* p = std::aligned_alloc(kHuge, rounded);
-    if (!p) throw std::bad_alloc();
+    void* raw = ::mmap(nullptr, rounded + kHuge, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (raw == MAP_FAILED) throw std::bad_alloc();
+    const auto start = reinterpret_cast<std::uintptr_t>(raw);
+    const std::uintptr_t aligned = (start + kHuge - 1) & ~static_cast<std::uintptr_t>(kHuge - 1);
+    if (aligned > start) ::munmap(raw, aligned - start);
+    const std::uintptr_t end = start + rounded + kHuge;
+    if (end > aligned + rounded) ::munmap(reinterpret_cast<void*>(aligned + rounded), end - (aligned + rounded));
+    void* p = reinterpret_cast<void*>(aligned);
 #ifdef MADV_HUGEPAGE
     ::madvise(p, rounded, MADV_HUGEPAGE);  // a hint: without THP the pages are ordinary
 #endif
@@ -37,8 +48,9 @@ struct HugePageAllocator {
   }
 
   void deallocate(T* p, std::size_t n) noexcept {
-    if (n * sizeof(T) < kHuge) ::operator delete(p, std::align_val_t{alignof(T)});
-    else std::free(p);
+    const std::size_t bytes = n * sizeof(T);
+    if (bytes < kHuge) ::operator delete(p, std::align_val_t{alignof(T)});
+    else ::munmap(p, (bytes + kHuge - 1) & ~(kHuge - 1));
   }
 
   template <class U>

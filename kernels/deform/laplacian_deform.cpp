@@ -220,7 +220,7 @@ DeformStats deform_roi(const MeshView& m, const CornerTable& ct, std::span<const
   st.assemble_s = seconds_since(t0);
 
   std::vector<double> factor_s(comps.size(), 0), solve_s(comps.size(), 0);
-  std::vector<std::size_t> nnz(comps.size(), 0);
+  std::vector<std::size_t> nnz(comps.size(), 0), bytes(comps.size(), 0);
   std::vector<uint8_t> failed(comps.size(), 0);
   // Largest components first so the concurrent solves finish together.
   std::vector<uint32_t> order(comps.size());
@@ -285,6 +285,11 @@ DeformStats deform_roi(const MeshView& m, const CornerTable& ct, std::span<const
       failed[ci] = 1;
       return;
     }
+    // The system, its right-hand sides and solution, the triplets it came from and the factor:
+    // what this component's solve holds at once.
+    const auto un = static_cast<std::size_t>(n);
+    bytes[ci] = nnz[ci] * (sizeof(double) + sizeof(int)) + (un + 1) * sizeof(int) + 2 * un * 3 * sizeof(double) +
+                trip.capacity() * sizeof(Eigen::Triplet<double>) + solver.factor_bytes();
     const auto ts = Clock::now();
     const Eigen::MatrixXd U = solver.solve(B);
     solve_s[ci] = seconds_since(ts);
@@ -300,6 +305,7 @@ DeformStats deform_roi(const MeshView& m, const CornerTable& ct, std::span<const
     st.factor_s += factor_s[c];
     st.solve_s += solve_s[c];
     st.nonzeros += nnz[c];
+    st.solver_bytes += bytes[c];
     if (failed[c]) st.failed = true;
   }
   if (st.failed)

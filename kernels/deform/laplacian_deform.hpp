@@ -38,6 +38,9 @@ struct DeformParams {
 
 struct DeformStats {
   std::size_t free_vertices = 0, constrained_vertices = 0, components = 0, nonzeros = 0;
+  /// Bytes of the sparse systems, right-hand sides, triplets and factors, summed over components
+  /// (they may be solved concurrently): the "ROI solver" of the update's memory budget.
+  std::size_t solver_bytes = 0;
   double assemble_s = 0, factor_s = 0, solve_s = 0;
   bool failed = false;  ///< a factorization failed (the ROI is left unmoved then)
 };

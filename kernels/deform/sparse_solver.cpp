@@ -54,6 +54,21 @@ bool SpdSolver::factorize(const Eigen::SparseMatrix<double>& A) {
   return impl_->ldlt.info() == Eigen::Success;
 }
 
+std::size_t SpdSolver::factor_bytes() const noexcept {
+  using Index = Eigen::SparseMatrix<double>::StorageIndex;
+#if defined(LODE_HAVE_CHOLMOD)
+  // CHOLMOD keeps its supernodal factor to itself; its size is not exposed through Eigen.
+  if (backend_ == SolverBackend::cholmod) return 0;
+#endif
+  const auto& ldlt = impl_->ldlt;
+  if (ldlt.info() != Eigen::Success || ldlt.rows() == 0) return 0;
+  const auto n = static_cast<std::size_t>(ldlt.rows());
+  const auto nnz = static_cast<std::size_t>(ldlt.matrixL().nestedExpression().nonZeros());
+  // L's values and row indices, its column starts, D, and the two permutations.
+  return nnz * (sizeof(double) + sizeof(Index)) + (n + 1) * sizeof(Index) + n * sizeof(double) +
+         2 * n * sizeof(int);
+}
+
 Eigen::MatrixXd SpdSolver::solve(const Eigen::MatrixXd& B) const {
 #if defined(LODE_HAVE_CHOLMOD)
   if (backend_ == SolverBackend::cholmod) return impl_->cholmod.solve(B);

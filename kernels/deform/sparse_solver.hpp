@@ -9,6 +9,7 @@
 #include <Eigen/Dense>
 #include <Eigen/Sparse>
 
+#include <cstddef>
 #include <memory>
 #include <string_view>
 
@@ -33,6 +34,9 @@ class SpdSolver {
   /// Solves A X = B for every column of B.
   [[nodiscard]] Eigen::MatrixXd solve(const Eigen::MatrixXd& B) const;
   [[nodiscard]] SolverBackend backend() const noexcept { return backend_; }
+  /// Bytes the factorization holds (the factor's values and indices, the permutation); 0 before
+  /// factorize. What the memory budget of an update counts as "the ROI solver".
+  [[nodiscard]] std::size_t factor_bytes() const noexcept;
 
  private:
   struct Impl;

@@ -53,7 +53,7 @@ void sort_by_code(Keys& keys) {
 
 }  // namespace
 
-FloatBox FaceBoxTree::box_of(const MeshView& m, uint32_t f) const {
+FloatBox float_face_box(const MeshView& m, uint32_t f, const std::array<double, 3>& origin) {
   FloatBox b;
   const uint32_t a = m.tri[3 * f], c = m.tri[3 * f + 1], d = m.tri[3 * f + 2];
   const std::span<const double> axis[3] = {m.x, m.y, m.z};
@@ -62,17 +62,20 @@ FloatBox FaceBoxTree::box_of(const MeshView& m, uint32_t f) const {
   constexpr double kMax = std::numeric_limits<float>::max();
   for (int k = 0; k < 3; ++k) {
     const double p = axis[k][a], q = axis[k][c], r = axis[k][d];
-    b.lo[k] = static_cast<float>(std::clamp(std::min({p, q, r}) - origin_[k], -kMax, kMax));
-    b.hi[k] = static_cast<float>(std::clamp(std::max({p, q, r}) - origin_[k], -kMax, kMax));
+    b.lo[k] = static_cast<float>(std::clamp(std::min({p, q, r}) - origin[k], -kMax, kMax));
+    b.hi[k] = static_cast<float>(std::clamp(std::max({p, q, r}) - origin[k], -kMax, kMax));
   }
   return b;
 }
 
-FaceBoxTree::FaceBoxTree(const MeshView& m, std::span<const uint32_t> faces) {
+FloatBox FaceBoxTree::box_of(const MeshView& m, uint32_t f) const { return float_face_box(m, f, origin_); }
+
+void morton_face_order(const MeshView& m, std::span<const uint32_t> faces, std::array<double, 3>& origin,
+                       std::span<uint32_t> out) {
   const bool all = faces.empty();
   const std::size_t n = all ? m.num_faces() : faces.size();
   auto face_at = [&](std::size_t i) { return all ? static_cast<uint32_t>(i) : faces[i]; };
-  level_start_ = {0, 0};
+  origin = {0, 0, 0};
   if (n == 0) return;
 
   // The frame: centred on the faces' double extent (min and max are exact, so the reduction
@@ -96,21 +99,19 @@ FaceBoxTree::FaceBoxTree(const MeshView& m, std::span<const uint32_t> faces) {
         for (int k = 0; k < 3; ++k) a.lo[k] = std::min(a.lo[k], b.lo[k]), a.hi[k] = std::max(a.hi[k], b.hi[k]);
         return a;
       });
-  for (int k = 0; k < 3; ++k) origin_[k] = 0.5 * ext.lo[k] + 0.5 * ext.hi[k];
+  for (int k = 0; k < 3; ++k) origin[k] = 0.5 * ext.lo[k] + 0.5 * ext.hi[k];
 
-  // Morton keys of the box centres over the extent (the boxes are computed again after the sort:
-  // cheaper than a second array of them).
   Keys keys(n);
   float base[3], scale[3];
   for (int k = 0; k < 3; ++k) {
     constexpr double kMax = std::numeric_limits<float>::max();
-    base[k] = static_cast<float>(std::clamp(ext.lo[k] - origin_[k], -kMax, kMax));
+    base[k] = static_cast<float>(std::clamp(ext.lo[k] - origin[k], -kMax, kMax));
     const double span = ext.hi[k] - ext.lo[k];
     scale[k] = span > 0 ? static_cast<float>(std::min(1023.0 / span, 1e30)) : 0.0f;
   }
   parallel_blocks(n, 8192, [&](std::size_t lo, std::size_t hi) {
     for (std::size_t i = lo; i < hi; ++i) {
-      const FloatBox b = box_of(m, face_at(i));
+      const FloatBox b = float_face_box(m, face_at(i), origin);
       uint32_t code = 0;
       for (int k = 0; k < 3; ++k) {
         const float c = (0.5f * (b.lo[k] + b.hi[k]) - base[k]) * scale[k];
@@ -122,15 +123,21 @@ FaceBoxTree::FaceBoxTree(const MeshView& m, std::span<const uint32_t> faces) {
     }
   });
   sort_by_code(keys);
+  parallel_blocks(n, 8192, [&](std::size_t lo, std::size_t hi) {
+    for (std::size_t p = lo; p < hi; ++p) out[p] = face_at(static_cast<uint32_t>(keys[p]));
+  });
+}
 
+FaceBoxTree::FaceBoxTree(const MeshView& m, std::span<const uint32_t> faces) {
+  const std::size_t n = faces.empty() ? m.num_faces() : faces.size();
+  level_start_ = {0, 0};
+  if (n == 0) return;
+  // The boxes are computed again after the sort: cheaper than a second array of them.
   order_.resize(n);
+  morton_face_order(m, faces, origin_, order_);
   boxes_.resize(n);
   parallel_blocks(n, 8192, [&](std::size_t lo, std::size_t hi) {
-    for (std::size_t p = lo; p < hi; ++p) {
-      const auto i = static_cast<uint32_t>(keys[p]);
-      order_[p] = face_at(i);
-      boxes_[p] = box_of(m, order_[p]);
-    }
+    for (std::size_t p = lo; p < hi; ++p) boxes_[p] = box_of(m, order_[p]);
   });
 
   // Levels, leaves first: level 0 unites kLeafFaces boxes, each level above unites pairs.

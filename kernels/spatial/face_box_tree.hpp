@@ -33,6 +33,17 @@ inline bool boxes_overlap(const FloatBox& a, const FloatBox& b) {
            b.hi[2] < a.lo[2]);
 }
 
+/// The faces (`faces`, or every face of the mesh when it is empty) in Morton order of their box
+/// centres on a 1024^3 grid over their extent, equal codes in input order, written to `out`
+/// (faces.size() or num_faces() entries). `origin` receives the centre of that extent. The order
+/// is deterministic and only ever affects speed: neighbouring faces end up in the same leaf.
+void morton_face_order(const MeshView& mesh, std::span<const uint32_t> faces, std::array<double, 3>& origin,
+                       std::span<uint32_t> out);
+
+/// A face's extent in the frame at `origin`, rounded to float (the rounding is monotone, so
+/// boxes that meet in double meet in float).
+FloatBox float_face_box(const MeshView& mesh, uint32_t f, const std::array<double, 3>& origin);
+
 class FaceBoxTree {
  public:
   static constexpr std::size_t kLeafFaces = 16;  // measured: 4 and 8 were 5-20% slower, 32 no faster

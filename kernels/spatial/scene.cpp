@@ -19,6 +19,7 @@
 #include "kernels/core/parallel.hpp"
 #include "kernels/geometry/closest_point.hpp"
 #include "kernels/geometry/measures.hpp"
+#include "kernels/spatial/face_box_tree.hpp"
 
 namespace lode::kernels {
 
@@ -49,22 +50,25 @@ struct PointQueryState {
 
 bool point_query_callback(RTCPointQueryFunctionArguments* args) {
   auto* st = static_cast<PointQueryState*>(args->userPtr);
-  if (!st->in_patch && st->impl->dead[args->primID]) return false;
-  const uint32_t f = st->in_patch ? st->impl->patch_faces[args->primID] : args->primID;
   const MeshView& m = *st->mesh;
-  const TrianglePoint tp = closest_point_on_triangle(st->q, vertex(m, m.tri[3 * f]), vertex(m, m.tri[3 * f + 1]),
-                                                     vertex(m, m.tri[3 * f + 2]));
-  if (tp.dist2 < st->best_d2 || (tp.dist2 == st->best_d2 && f < st->best_face)) {
-    st->best_d2 = tp.dist2;
-    st->best_face = f;
-    st->best = tp;
-    const float r = static_cast<float>(std::sqrt(tp.dist2)) + st->pad;
-    if (r < args->query->radius) {
-      args->query->radius = r;
-      return true;
+  bool shrunk = false;
+  auto test = [&](uint32_t f) {
+    const TrianglePoint tp = closest_point_on_triangle(st->q, vertex(m, m.tri[3 * f]), vertex(m, m.tri[3 * f + 1]),
+                                                       vertex(m, m.tri[3 * f + 2]));
+    if (tp.dist2 < st->best_d2 || (tp.dist2 == st->best_d2 && f < st->best_face)) {
+      st->best_d2 = tp.dist2;
+      st->best_face = f;
+      st->best = tp;
+      const float r = static_cast<float>(std::sqrt(tp.dist2)) + st->pad;
+      if (r < args->query->radius) {
+        args->query->radius = r;
+        shrunk = true;
+      }
     }
-  }
-  return false;
+  };
+  if (st->in_patch) st->impl->for_each_patch_face(args->primID, test);
+  else st->impl->for_each_base_face(args->primID, test);
+  return shrunk;
 }
 
 }  // namespace
@@ -85,6 +89,133 @@ void share_faces(RTCGeometry g, const MeshView& mesh) {
   // Embree never writes an index buffer; its API takes a non-const pointer regardless.
   rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, const_cast<uint32_t*>(mesh.tri.data()), 0,
                              3 * sizeof(uint32_t), mesh.num_faces());
+}
+
+// Ray / triangle in double (Moller & Trumbore 1997): the ray parameter t and the weights u, v
+// of the face's vertices 1 and 2, unclamped. False when the ray is parallel to the plane.
+bool ray_triangle(const MeshView& m, uint32_t f, const std::array<double, 3>& o, const std::array<double, 3>& d,
+                  double& t, double& u, double& v) {
+  const auto a = vertex(m, m.tri[3 * f]), b = vertex(m, m.tri[3 * f + 1]), c = vertex(m, m.tri[3 * f + 2]);
+  const double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+  const double e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+  const double pv[3] = {d[1] * e2[2] - d[2] * e2[1], d[2] * e2[0] - d[0] * e2[2], d[0] * e2[1] - d[1] * e2[0]};
+  const double det = e1[0] * pv[0] + e1[1] * pv[1] + e1[2] * pv[2];
+  if (det == 0 || !std::isfinite(det)) return false;
+  const double inv = 1.0 / det;
+  const double tv[3] = {o[0] - a[0], o[1] - a[1], o[2] - a[2]};
+  u = (tv[0] * pv[0] + tv[1] * pv[1] + tv[2] * pv[2]) * inv;
+  const double qv[3] = {tv[1] * e1[2] - tv[2] * e1[1], tv[2] * e1[0] - tv[0] * e1[2], tv[0] * e1[1] - tv[1] * e1[0]};
+  v = (d[0] * qv[0] + d[1] * qv[1] + d[2] * qv[2]) * inv;
+  t = (e2[0] * qv[0] + e2[1] * qv[1] + e2[2] * qv[2]) * inv;
+  return std::isfinite(t) && std::isfinite(u) && std::isfinite(v);
+}
+
+// The double hit on the face a tree reported; barycentrics are clamped onto the triangle so a
+// hit found on an edge stays on that edge.
+bool refine_ray_hit(const MeshView& m, uint32_t f, const std::array<double, 3>& o, const std::array<double, 3>& d,
+                    double& t, std::array<double, 3>& bary) {
+  double u, v;
+  if (!ray_triangle(m, f, o, d, t, u, v)) return false;
+  u = std::clamp(u, 0.0, 1.0);
+  v = std::clamp(v, 0.0, 1.0);
+  if (u + v > 1) {
+    const double s = u + v;
+    u /= s;
+    v /= s;
+  }
+  bary = {1 - u - v, u, v};
+  return true;
+}
+
+// A ray query's own state, reachable from Embree's callbacks: Embree passes the context it was
+// given to every callback, so it is the first member (the documented way to extend it).
+struct RayContext {
+  RTCIntersectContext context;
+  const MeshView* mesh;
+  std::array<double, 3> o, d;  // the ray in world coordinates, d of unit length
+  double best_t;
+  uint32_t best_face;
+};
+
+// Slack of the leaf test, in barycentric weight and in ray parameter relative to the face's
+// size: a ray through a shared edge or vertex hits at least one of its faces (a plain double
+// test can miss both by one rounding), and a query point on the surface hits at t ~ 0.
+constexpr double kRaySlack = 1e-9;
+
+// SceneBuild::compact: the bounds of a leaf, from its faces' double coordinates, rounded
+// outward to float so that Embree's float traversal cannot prune a face the double test hits.
+void leaf_bounds(const RTCBoundsFunctionArguments* args) {
+  const auto* leaves = static_cast<const Scene::Impl::LeafGeometry*>(args->geometryUserPtr);
+  const Scene::Impl* s = leaves->impl;
+  const MeshView& m = *s->bounds_mesh;
+  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  const std::size_t b = std::size_t{args->primID} * kSceneLeafFaces, e = std::min(leaves->order.size(), b + kSceneLeafFaces);
+  const std::span<const double> axis[3] = {m.x, m.y, m.z};
+  for (std::size_t i = b; i < e; ++i)
+    for (int c = 0; c < 3; ++c) {
+      const uint32_t v = m.tri[3 * std::size_t{leaves->order[i]} + static_cast<std::size_t>(c)];
+      for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], axis[k][v]), hi[k] = std::max(hi[k], axis[k][v]);
+    }
+  constexpr double kMax = std::numeric_limits<float>::max();
+  float flo[3], fhi[3];
+  for (int k = 0; k < 3; ++k) {
+    flo[k] = std::nextafter(static_cast<float>(std::clamp(lo[k] - s->origin[k], -kMax, kMax)), -INFINITY);
+    fhi[k] = std::nextafter(static_cast<float>(std::clamp(hi[k] - s->origin[k], -kMax, kMax)), INFINITY);
+  }
+  RTCBounds* o = args->bounds_o;
+  o->lower_x = flo[0], o->lower_y = flo[1], o->lower_z = flo[2];
+  o->upper_x = fhi[0], o->upper_y = fhi[1], o->upper_z = fhi[2];
+}
+
+// SceneBuild::compact: a ray against a leaf's live faces, in double. The nearest hit (ties to
+// the lower face) is kept in the RayContext; Embree's tfar is brought down to it (rounded up)
+// so that the traversal prunes behind it.
+void leaf_intersect(const RTCIntersectFunctionNArguments* args) {
+  auto* rc = reinterpret_cast<RayContext*>(args->context);
+  const MeshView& m = *rc->mesh;
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] != -1) continue;
+    RTCRayHitN* rh = args->rayhit;
+    RTCRayN* ray = RTCRayHitN_RayN(rh, args->N);
+    bool hit = false;
+    static_cast<const Scene::Impl::LeafGeometry*>(args->geometryUserPtr)->for_each_face(args->primID, [&](uint32_t f) {
+      double t, u, v;
+      if (!ray_triangle(m, f, rc->o, rc->d, t, u, v)) return;
+      if (u < -kRaySlack || v < -kRaySlack || u + v > 1 + kRaySlack) return;
+      const auto a = vertex(m, m.tri[3 * f]), b = vertex(m, m.tri[3 * f + 1]), c = vertex(m, m.tri[3 * f + 2]);
+      const double size = std::max({std::fabs(b[0] - a[0]) + std::fabs(b[1] - a[1]) + std::fabs(b[2] - a[2]),
+                                    std::fabs(c[0] - a[0]) + std::fabs(c[1] - a[1]) + std::fabs(c[2] - a[2])});
+      if (t < -kRaySlack * size) return;
+      t = std::max(t, 0.0);
+      if (t < rc->best_t || (t == rc->best_t && f < rc->best_face)) rc->best_t = t, rc->best_face = f, hit = true;
+    });
+    if (!hit) continue;
+    RTCRayN_tfar(ray, args->N, i) = std::nextafter(static_cast<float>(rc->best_t), INFINITY);
+    RTCHitN* h = RTCRayHitN_HitN(rh, args->N);
+    RTCHitN_geomID(h, args->N, i) = args->geomID;
+    RTCHitN_primID(h, args->N, i) = args->primID;
+    RTCHitN_u(h, args->N, i) = 0;
+    RTCHitN_v(h, args->N, i) = 0;
+    RTCHitN_Ng_x(h, args->N, i) = 0;
+    RTCHitN_Ng_y(h, args->N, i) = 0;
+    RTCHitN_Ng_z(h, args->N, i) = 1;
+    RTCHitN_instID(h, args->N, i, 0) = RTC_INVALID_GEOMETRY_ID;
+  }
+}
+
+// SceneBuild::compact: a geometry of leaves of kSceneLeafFaces faces (`faces`, empty: every
+// face) in Morton order.
+RTCGeometry make_leaves(Scene::Impl& s, const MeshView& mesh, std::span<const uint32_t> faces, Scene::Impl::LeafGeometry& leaves) {
+  std::array<double, 3> unused;
+  leaves.order.resize(faces.empty() ? mesh.num_faces() : faces.size());
+  leaves.order.shrink_to_fit();
+  morton_face_order(mesh, faces, unused, leaves.order);
+  RTCGeometry g = rtcNewGeometry(s.device, RTC_GEOMETRY_TYPE_USER);
+  rtcSetGeometryUserPrimitiveCount(g, static_cast<unsigned>((leaves.order.size() + kSceneLeafFaces - 1) / kSceneLeafFaces));
+  rtcSetGeometryUserData(g, &leaves);  // what the callbacks get as geometryUserPtr
+  rtcSetGeometryBoundsFunction(g, leaf_bounds, nullptr);
+  rtcSetGeometryIntersectFunction(g, leaf_intersect);
+  return g;
 }
 
 RTCGeometry make_triangles(Scene::Impl& s, const MeshView& mesh, std::span<const uint32_t> faces, bool refit) {
@@ -151,7 +282,21 @@ void build_all(Scene::Impl& s, const MeshView& mesh) {
   s.dead.assign(s.base_faces, 0);
   s.patch_faces.clear();
   s.in_patch.assign(s.num_faces, 0);
-  if (s.num_faces > 0) {
+  s.base_leaves.order.clear();
+  s.patch_leaves.order.clear();
+  if (s.num_faces > 0 && s.build == SceneBuild::compact) {
+    // The leaves' tree is small (one primitive per kSceneLeafFaces faces): the SAH builder
+    // costs little on it, and a refit is a rebuild.
+    rtcSetSceneBuildQuality(s.scene, RTC_BUILD_QUALITY_MEDIUM);
+    RTCGeometry g = make_leaves(s, mesh, {}, s.base_leaves);
+    s.bounds_mesh = &mesh;
+    rtcCommitGeometry(g);
+    rtcAttachGeometryByID(s.scene, g, 0);
+    rtcReleaseGeometry(g);
+    s.base = g;
+    rtcCommitScene(s.scene);
+    s.bounds_mesh = nullptr;
+  } else if (s.num_faces > 0) {
     // A geometry built for refitting makes Embree take its SAH builder whatever the scene's
     // quality, so the fast build gives that up (a refit then rebuilds, quickly).
     RTCGeometry g = make_triangles(s, mesh, {}, balanced);
@@ -161,8 +306,10 @@ void build_all(Scene::Impl& s, const MeshView& mesh) {
     rtcAttachGeometryByID(s.scene, g, 0);
     rtcReleaseGeometry(g);
     s.base = g;
+    rtcCommitScene(s.scene);
+  } else {
+    rtcCommitScene(s.scene);
   }
-  rtcCommitScene(s.scene);
   if (rtcGetDeviceError(s.device) != RTC_ERROR_NONE) throw std::runtime_error("Embree: scene build failed");
 }
 
@@ -197,13 +344,19 @@ void Scene::update(const MeshView& mesh, std::span<const uint32_t> changed_faces
   s.patch_scene = nullptr;
   if (s.patch_faces.empty()) return;
   s.patch_scene = rtcNewScene(s.device);
-  rtcSetSceneFlags(s.patch_scene, RTC_SCENE_FLAG_ROBUST);
+  // Compact (indices, not vertex copies, in its leaves): 3x smaller, which counts after a large
+  // update (9.6 -> ~3.3 MB for the 97k faces of a 55k-vertex ROI).
+  rtcSetSceneFlags(s.patch_scene, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_COMPACT);
   rtcSetSceneBuildQuality(s.patch_scene, RTC_BUILD_QUALITY_LOW);
-  RTCGeometry g = make_triangles(s, mesh, s.patch_faces, false);
+  s.patch_leaves.order.clear();
+  const bool leaves = s.build == SceneBuild::compact;
+  RTCGeometry g = leaves ? make_leaves(s, mesh, s.patch_faces, s.patch_leaves) : make_triangles(s, mesh, s.patch_faces, false);
+  s.bounds_mesh = &mesh;
   rtcCommitGeometry(g);
   rtcAttachGeometryByID(s.patch_scene, g, 0);
   rtcReleaseGeometry(g);
   rtcCommitScene(s.patch_scene);
+  s.bounds_mesh = nullptr;
   if (rtcGetDeviceError(s.device) != RTC_ERROR_NONE) throw std::runtime_error("Embree: scene update failed");
 }
 
@@ -219,6 +372,14 @@ void Scene::refit(const MeshView& mesh) {
   if (!s.base) return;
   if (s.patch_scene || mesh.num_faces() != s.base_faces || mesh.num_vertices() != s.base_vertices) {
     build_all(s, mesh);
+    return;
+  }
+  if (!s.base_leaves.order.empty()) {
+    // The same leaves, their bounds read again (and the small tree over them rebuilt).
+    s.bounds_mesh = &mesh;
+    rtcCommitGeometry(s.base);
+    rtcCommitScene(s.scene);
+    s.bounds_mesh = nullptr;
     return;
   }
   auto* vb = static_cast<float*>(rtcGetGeometryBufferData(s.base, RTC_BUFFER_TYPE_VERTEX, 0));
@@ -386,34 +547,6 @@ void Scene::closest_points(const MeshView& mesh, std::span<const double> x, std:
 
 namespace {
 
-// Ray / triangle in double (Moller & Trumbore 1997), for the face Embree reported. Returns
-// false when the double ray misses the plane; barycentrics are clamped onto the triangle so a
-// hit Embree found on an edge stays on that edge.
-bool refine_ray_hit(const MeshView& m, uint32_t f, const std::array<double, 3>& o, const std::array<double, 3>& d,
-                    double& t, std::array<double, 3>& bary) {
-  const auto a = vertex(m, m.tri[3 * f]), b = vertex(m, m.tri[3 * f + 1]), c = vertex(m, m.tri[3 * f + 2]);
-  const double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-  const double e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-  const double pv[3] = {d[1] * e2[2] - d[2] * e2[1], d[2] * e2[0] - d[0] * e2[2], d[0] * e2[1] - d[1] * e2[0]};
-  const double det = e1[0] * pv[0] + e1[1] * pv[1] + e1[2] * pv[2];
-  if (det == 0 || !std::isfinite(det)) return false;
-  const double inv = 1.0 / det;
-  const double tv[3] = {o[0] - a[0], o[1] - a[1], o[2] - a[2]};
-  double u = (tv[0] * pv[0] + tv[1] * pv[1] + tv[2] * pv[2]) * inv;
-  const double qv[3] = {tv[1] * e1[2] - tv[2] * e1[1], tv[2] * e1[0] - tv[0] * e1[2], tv[0] * e1[1] - tv[1] * e1[0]};
-  double v = (d[0] * qv[0] + d[1] * qv[1] + d[2] * qv[2]) * inv;
-  t = (e2[0] * qv[0] + e2[1] * qv[1] + e2[2] * qv[2]) * inv;
-  u = std::clamp(u, 0.0, 1.0);
-  v = std::clamp(v, 0.0, 1.0);
-  if (u + v > 1) {
-    const double s = u + v;
-    u /= s;
-    v /= s;
-  }
-  bary = {1 - u - v, u, v};
-  return true;
-}
-
 }  // namespace
 
 void Scene::ray_hits(const MeshView& mesh, std::span<const double> x, std::span<const double> y,
@@ -423,7 +556,8 @@ void Scene::ray_hits(const MeshView& mesh, std::span<const double> x, std::span<
   const double dn = std::sqrt(direction[0] * direction[0] + direction[1] * direction[1] + direction[2] * direction[2]);
   const std::array<double, 3> dir = {direction[0] / dn, direction[1] / dn, direction[2] / dn};
   parallel_blocks(x.size(), 64, [&](std::size_t lo, std::size_t hi) {
-    RTCIntersectContext context;
+    RayContext rc;
+    rc.mesh = &mesh;
     for (std::size_t i = lo; i < hi; ++i) {
       SurfacePoint& sp = out[i];
       sp = SurfacePoint{};
@@ -457,13 +591,18 @@ void Scene::ray_hits(const MeshView& mesh, std::span<const double> x, std::span<
           if (!sc) continue;
           rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
           rh.ray.tfar = std::numeric_limits<float>::infinity();
-          rtcInitIntersectContext(&context);
-          rtcIntersect1(sc, &context, &rh);
-          if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
           const std::array<double, 3> d = {sgn * dir[0], sgn * dir[1], sgn * dir[2]};
+          rc.o = o, rc.d = d;
+          rc.best_t = std::numeric_limits<double>::infinity(), rc.best_face = kNoFace;
+          rtcInitIntersectContext(&rc.context);
+          rtcIntersect1(sc, &rc.context, &rh);
+          if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
           double t;
           std::array<double, 3> b;
-          const uint32_t hf = part == 0 ? rh.hit.primID : s.patch_faces[rh.hit.primID];
+          // Leaves (SceneBuild::compact) report their nearest face through the context.
+          const bool leaves = !(part == 0 ? s.base_leaves : s.patch_leaves).order.empty();
+          const uint32_t hf = leaves ? rc.best_face : (part == 0 ? rh.hit.primID : s.patch_faces[rh.hit.primID]);
+          if (hf == kNoFace) continue;
           if (!refine_ray_hit(mesh, hf, o, d, t, b)) continue;
           t = std::max(t, 0.0);
           if (t < best_t || (t == best_t && hf < best_f)) {

@@ -55,8 +55,12 @@ enum class RaySense : uint8_t { both = 0, forward = 1, backward = 2 };
 /// How the index trees are built. `balanced`: Embree's SAH builder, refittable, ~35 bytes a
 /// face, for a model that stays resident and answers many queries. `fast_build`: the Morton
 /// builder, about 4x faster to build (6 vs 22-28 ms at 100k faces here), ~40% more memory and
-/// slower queries, for a one-shot job that asks few queries of each tree (snap).
-enum class SceneBuild : uint8_t { balanced, fast_build };
+/// slower queries, for a one-shot job that asks few queries of each tree (snap). `compact`: the
+/// base tree's primitives are leaves of kSceneLeafFaces faces in Morton order (Embree user
+/// geometry), about 7 bytes a face instead of 40 (no float copy of the vertices either), for a
+/// resident model whose memory counts (update); each leaf's faces are tested in double.
+enum class SceneBuild : uint8_t { balanced, fast_build, compact };
+inline constexpr std::size_t kSceneLeafFaces = 16;
 
 class Scene {
  public:

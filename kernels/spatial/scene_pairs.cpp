@@ -52,20 +52,21 @@ bool in_region(const std::vector<uint64_t>& bits, uint32_t g) { return (bits[g >
 
 bool pair_callback(RTCPointQueryFunctionArguments* args) {
   auto* q = static_cast<PairQuery*>(args->userPtr);
-  if (!q->in_patch && q->impl->dead[args->primID]) return false;
-  const uint32_t g = q->in_patch ? q->impl->patch_faces[args->primID] : args->primID;
-  if (g == q->f) return false;
-  if (g < q->f && in_region(*q->in_region, g)) return false;  // decided from g's side
   const MeshView& m = *q->mesh;
-  if (!overlap(q->box, face_box(m, g))) return false;
-  Vec3d tg[3];
-  uint32_t vg[3];
-  for (int k = 0; k < 3; ++k) {
-    vg[k] = m.tri[3 * g + k];
-    tg[k] = {m.x[vg[k]], m.y[vg[k]], m.z[vg[k]]};
-  }
-  if (faces_intersect_improperly(q->tf, q->vf, tg, vg))
-    q->out->emplace_back(std::min(q->f, g), std::max(q->f, g));
+  auto test = [&](uint32_t g) {
+    if (g == q->f) return;
+    if (g < q->f && in_region(*q->in_region, g)) return;  // decided from g's side
+    if (!overlap(q->box, face_box(m, g))) return;
+    Vec3d tg[3];
+    uint32_t vg[3];
+    for (int k = 0; k < 3; ++k) {
+      vg[k] = m.tri[3 * g + k];
+      tg[k] = {m.x[vg[k]], m.y[vg[k]], m.z[vg[k]]};
+    }
+    if (faces_intersect_improperly(q->tf, q->vf, tg, vg)) q->out->emplace_back(std::min(q->f, g), std::max(q->f, g));
+  };
+  if (q->in_patch) q->impl->for_each_patch_face(args->primID, test);
+  else q->impl->for_each_base_face(args->primID, test);
   return false;
 }
 

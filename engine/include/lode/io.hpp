@@ -83,6 +83,26 @@ Mesh read_surpac_dtm_bytes(std::string_view dtm, std::string_view str, const std
 /// temporary.
 void write_file_atomically(const std::filesystem::path& path, std::string_view bytes);
 
+/// The same in pieces, for outputs too large to hold twice in memory: write() appends to the
+/// temporary, commit() flushes it and renames it over the target. Destroyed without commit (an
+/// exception on the way), the temporary is removed and the target is untouched. Throws IoError
+/// naming the path.
+class AtomicFileWriter {
+ public:
+  explicit AtomicFileWriter(const std::filesystem::path& path);
+  ~AtomicFileWriter();
+  AtomicFileWriter(const AtomicFileWriter&) = delete;
+  AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
+  void write(std::string_view bytes);
+  void commit();
+
+ private:
+  [[noreturn]] void abandon(int error);
+  std::filesystem::path path_;
+  std::string temp_;
+  int fd_ = -1;
+};
+
 /// Throws InvalidInput when `output` is the same file as `input` (so an output never replaces
 /// an input), comparing canonical paths and, when both exist, file identity.
 void ensure_not_same_file(const std::filesystem::path& output, const std::filesystem::path& input);

@@ -83,6 +83,7 @@ struct UpdateReport {
   std::size_t face_splits = 0, edge_splits = 0, snapped_to_vertex = 0, walk_fallbacks = 0;
   std::size_t roi_vertices = 0, roi_components = 0;
   double deform_assemble_s = 0, deform_factor_s = 0, deform_solve_s = 0;  ///< inside the deform stage (factor/solve summed over components)
+  std::size_t deform_solver_bytes = 0;  ///< the ROI solver's systems and factors (kernels::DeformStats::solver_bytes)
   std::size_t vertices_moved = 0;
   double max_displacement = 0;
   double max_projection_distance = 0;   ///< farthest control point from the input mesh
