@@ -12,23 +12,27 @@
 using namespace lode;
 using namespace lode::kernels;
 
-static void BM_SceneBuild(benchmark::State& state) {
+static void scene_build(benchmark::State& state, SceneBuild build) {
   const Mesh& m = bench::orebody(static_cast<std::size_t>(state.range(0)));
   double peak = 0;
   for (auto _ : state) {
     bench::PeakMemory mem;
-    Scene s(view(m));
+    Scene s(view(m), build);
     benchmark::DoNotOptimize(s.num_faces());
     peak = std::max(peak, mem.bytes());
   }
   state.counters["index_bytes_per_triangle"] = peak / static_cast<double>(m.num_faces());
   state.counters["triangles/s"] = benchmark::Counter(static_cast<double>(m.num_faces()), benchmark::Counter::kIsIterationInvariantRate);
 }
+static void BM_SceneBuild(benchmark::State& state) { scene_build(state, SceneBuild::balanced); }
 BENCHMARK(BM_SceneBuild)->Apply(bench::sizes)->Unit(benchmark::kMillisecond)->UseRealTime();
+// The resident model's build (SceneBuild::compact: leaves of 16 faces as user geometry).
+static void BM_SceneBuildCompact(benchmark::State& state) { scene_build(state, SceneBuild::compact); }
+BENCHMARK(BM_SceneBuildCompact)->Apply(bench::sizes)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-static void BM_ClosestPoints(benchmark::State& state) {
+static void closest_points(benchmark::State& state, SceneBuild build) {
   const Mesh& m = bench::orebody(static_cast<std::size_t>(state.range(0)));
-  const Scene scene(view(m));
+  const Scene scene(view(m), build);
   const bench::Points q = bench::points_near(m, 200000, 5.0);
   std::vector<SurfacePoint> out(q.x.size());
   for (auto _ : state) {
@@ -37,7 +41,10 @@ static void BM_ClosestPoints(benchmark::State& state) {
   }
   state.counters["queries/s"] = benchmark::Counter(static_cast<double>(q.x.size()), benchmark::Counter::kIsIterationInvariantRate);
 }
+static void BM_ClosestPoints(benchmark::State& state) { closest_points(state, SceneBuild::balanced); }
 BENCHMARK(BM_ClosestPoints)->Apply(bench::sizes)->Unit(benchmark::kMillisecond)->UseRealTime();
+static void BM_ClosestPointsCompact(benchmark::State& state) { closest_points(state, SceneBuild::compact); }
+BENCHMARK(BM_ClosestPointsCompact)->Apply(bench::sizes)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The same queries with a search radius (QueryOptions::max_distance = 10 m, twice the farthest
 // query), as the snap pipeline searches within d_max.
@@ -56,9 +63,9 @@ static void BM_ClosestPointsBounded(benchmark::State& state) {
 }
 BENCHMARK(BM_ClosestPointsBounded)->Apply(bench::sizes)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-static void BM_RayHits(benchmark::State& state) {
+static void ray_hits(benchmark::State& state, SceneBuild build) {
   const Mesh& m = bench::orebody(static_cast<std::size_t>(state.range(0)));
-  const Scene scene(view(m));
+  const Scene scene(view(m), build);
   const bench::Points q = bench::points_near(m, 200000, 5.0);
   std::vector<SurfacePoint> out(q.x.size());
   for (auto _ : state) {
@@ -67,7 +74,10 @@ static void BM_RayHits(benchmark::State& state) {
   }
   state.counters["queries/s"] = benchmark::Counter(static_cast<double>(q.x.size()), benchmark::Counter::kIsIterationInvariantRate);
 }
+static void BM_RayHits(benchmark::State& state) { ray_hits(state, SceneBuild::balanced); }
 BENCHMARK(BM_RayHits)->Apply(bench::sizes)->Unit(benchmark::kMillisecond)->UseRealTime();
+static void BM_RayHitsCompact(benchmark::State& state) { ray_hits(state, SceneBuild::compact); }
+BENCHMARK(BM_RayHitsCompact)->Apply(bench::sizes)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 static void BM_SelfIntersections(benchmark::State& state) {
   const Mesh& m = bench::orebody(static_cast<std::size_t>(state.range(0)));

@@ -59,7 +59,10 @@ static void BM_ModelUpdate(benchmark::State& state) {
 }
 BENCHMARK(BM_ModelUpdate)->Apply(bench::sizes)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 
-// The whole `lode update` work: read binary PLY, build the model, update, write binary PLY.
+// The whole `lode update` work: read binary PLY, build the model, update, write binary PLY. Its
+// peak is the process's above its start, so it depends on what the benchmarks before it left in
+// the heap (alone: 80 MB; after BM_ModelUpdate: 119-123 MB); BM_UpdateProcess below measures the
+// command in a process of its own.
 static void BM_UpdateCommand(benchmark::State& state) {
   const Mesh& m = bench::orebody(1000000);
   const Polylines lines = bench::acceptance_lines(1000000, 5.0);

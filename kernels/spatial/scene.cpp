@@ -52,9 +52,22 @@ bool point_query_callback(RTCPointQueryFunctionArguments* args) {
   auto* st = static_cast<PointQueryState*>(args->userPtr);
   const MeshView& m = *st->mesh;
   bool shrunk = false;
+  const bool leaves = !(st->in_patch ? st->impl->patch_leaves : st->impl->base_leaves).order.empty();
   auto test = [&](uint32_t f) {
-    const TrianglePoint tp = closest_point_on_triangle(st->q, vertex(m, m.tri[3 * f]), vertex(m, m.tri[3 * f + 1]),
-                                                       vertex(m, m.tri[3 * f + 2]));
+    const auto a = vertex(m, m.tri[3 * f]), b = vertex(m, m.tri[3 * f + 1]), c = vertex(m, m.tri[3 * f + 2]);
+    // In a leaf of 16 (Embree culled only the leaf), a face whose box is farther than the best so
+    // far cannot be closer or tie (the box's distance is a lower bound): skipped before the
+    // exact test.
+    if (leaves) {
+      double box_d2 = 0;
+      for (int k = 0; k < 3; ++k) {
+        const double lo = std::min({a[k], b[k], c[k]}), hi = std::max({a[k], b[k], c[k]});
+        const double d = st->q[k] < lo ? lo - st->q[k] : (st->q[k] > hi ? st->q[k] - hi : 0.0);
+        box_d2 += d * d;
+      }
+      if (box_d2 > st->best_d2) return;
+    }
+    const TrianglePoint tp = closest_point_on_triangle(st->q, a, b, c);
     if (tp.dist2 < st->best_d2 || (tp.dist2 == st->best_d2 && f < st->best_face)) {
       st->best_d2 = tp.dist2;
       st->best_face = f;
