@@ -94,8 +94,8 @@ Page parse(const std::string& html) {
     const std::size_t words = bytes.size() / 4;
     if (b["shuffle"].get<bool>()) {
       const std::string planes = bytes;
-      for (std::size_t i = 0; i < words; ++i)
-        for (std::size_t k = 0; k < 4; ++k) bytes[4 * i + k] = planes[k * words + i];
+      for (std::size_t w = 0; w < words; ++w)
+        for (std::size_t k = 0; k < 4; ++k) bytes[4 * w + k] = planes[k * words + w];
     }
     if (const std::size_t delta = b["delta"].get<std::size_t>(); delta > 0 && words > 0) {
       std::vector<uint32_t> v(words);

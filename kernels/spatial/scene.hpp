@@ -2,7 +2,9 @@
 // frame whose origin is the bounding-box centre (float32 at X = 500000 has ~0.03 m spacing and
 // at Y = 7000000 ~0.5 m; relative to the centre it has micrometres). Embree finds candidates;
 // every answer is then recomputed in double precision on the world-coordinate mesh, so the
-// float frame never limits the accuracy of a result.
+// float frame never limits the accuracy of a result, and every build (SceneBuild) gives the
+// same closest points (ray hits may differ in which face of an edge they report). The trees hold Embree triangles, or (SceneBuild::compact) user-geometry leaves
+// of 16 faces whose faces the callbacks test in double: a fifth of the memory, slower queries.
 //
 // Queries take the MeshView the scene was built from (the scene does not own the mesh: it
 // reads the view's face buffer in place, but only while it builds or refits) and
