@@ -19,6 +19,7 @@ template <class T>
 struct HugePageAllocator {
   using value_type = T;
   static constexpr std::size_t kHuge = std::size_t{1} << 21;
+  static constexpr std::size_t kDirect = std::size_t{4} << 20;
 
   HugePageAllocator() noexcept = default;
   template <class U>
@@ -28,11 +29,22 @@ struct HugePageAllocator {
     if (n > static_cast<std::size_t>(-1) / sizeof(T)) throw std::bad_array_new_length();
     const std::size_t bytes = n * sizeof(T);
     if (bytes < kHuge) return static_cast<T*>(::operator new(bytes, std::align_val_t{alignof(T)}));
-    // Mapped directly, not through malloc: glibc raises its mmap threshold to the size of any
-    // mapped block it frees, after which blocks up to that size come from its heap and stay
-    // with the process when freed (a 1M-face update then kept ~10 MB of freed sort keys).
-    // A 2 MiB-aligned block is cut from a mapping 2 MiB longer, the ends given back.
     const std::size_t rounded = (bytes + kHuge - 1) & ~(kHuge - 1);
+    if (bytes < kDirect) {
+      void* p = std::aligned_alloc(kHuge, rounded);
+      if (!p) throw std::bad_alloc();
+#ifdef MADV_HUGEPAGE
+      ::madvise(p, rounded, MADV_HUGEPAGE);  // a hint: without THP the pages are ordinary
+#endif
+      return static_cast<T*>(p);
+    }
+    // Blocks of kDirect or more are mapped directly, not through malloc: glibc raises its mmap
+    // threshold to the size of any mapped block it frees, after which blocks up to that size
+    // come from its heap and stay with the process when freed (a 1M-face update then kept ~10
+    // MB of freed sort keys). Smaller ones stay with malloc, whose raised threshold then lets
+    // the next arrays of a run reuse pages already touched (mapping every 2 MiB block afresh
+    // made the Table-1 snap 20 ms slower). A 2 MiB-aligned block is cut from a mapping 2 MiB
+    // longer, the ends given back.
     void* raw = ::mmap(nullptr, rounded + kHuge, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
     if (raw == MAP_FAILED) throw std::bad_alloc();
     const auto start = reinterpret_cast<std::uintptr_t>(raw);
@@ -50,6 +62,7 @@ struct HugePageAllocator {
   void deallocate(T* p, std::size_t n) noexcept {
     const std::size_t bytes = n * sizeof(T);
     if (bytes < kHuge) ::operator delete(p, std::align_val_t{alignof(T)});
+    else if (bytes < kDirect) std::free(p);
     else ::munmap(p, (bytes + kHuge - 1) & ~(kHuge - 1));
   }
 
