@@ -252,6 +252,7 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
 
   // 3. Remesh: tangential relaxation with projection back onto the input, and flips toward
   // valence 6, features locked.
+  bool found_self_intersection_free = false;  // the last check below found no pairs, nothing moved since
   {
     CornerTable ct = build_corner_table(m.tri, m.num_vertices());
     // Lock feature vertices: every vertex within 1e-9 of a snapped feature segment, found as
@@ -467,7 +468,10 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     // faces involved, widening until nothing intersects; the level set itself had no crossings.
     for (int round = 0; round < 6; ++round) {
       const auto pairs = self_intersections(view(m));
-      if (pairs.empty()) break;
+      if (pairs.empty()) {
+        found_self_intersection_free = true;
+        break;
+      }
       std::vector<uint32_t> seeds;
       for (const auto& [f, g] : pairs)
         for (uint32_t face : {f, g})
@@ -548,7 +552,11 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     const double n = static_cast<double>(m.tri.size());
     rep.edge_mean = es.lsum / n;
     rep.edge_stddev = std::sqrt(std::max(0.0, es.l2sum / n - rep.edge_mean * rep.edge_mean));
-    const CheckReport c = check(m);
+    // The remesh's last pass already searched the whole output for intersecting pairs and found
+    // none, and nothing moved since: the check leaves that search out (~0.2 s at 1M faces).
+    CheckParams cp;
+    cp.self_intersections = !found_self_intersection_free;
+    const CheckReport c = check(m, cp);
     rep.closed = c.closed;
     rep.manifold = c.manifold;
     rep.self_intersecting_pairs = c.self_intersecting_pairs;
