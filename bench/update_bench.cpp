@@ -34,6 +34,20 @@ namespace {
 
 constexpr uint32_t kAcceptanceRings = 7;
 
+// The 1M acceptance model and its lines as files (binary PLY, CSV) in a temporary folder.
+std::filesystem::path write_acceptance_inputs(const char* folder) {
+  const auto dir = std::filesystem::temp_directory_path() / folder;
+  std::filesystem::create_directories(dir);
+  io::write_mesh(bench::orebody(1000000), dir / "in.ply");
+  io::write_polylines(bench::acceptance_lines(1000000, 5.0), dir / "lines.csv");
+  return dir;
+}
+
+// The input's own buffers, the unit of issue 7's memory line: positions and faces.
+double input_buffer_bytes(const Mesh& m) {
+  return static_cast<double>(m.x.size() * 3 * sizeof(double) + m.tri.size() * sizeof(uint32_t));
+}
+
 }  // namespace
 
 // Resident model: mesh, corner table and spatial index built once (outside the timing).
@@ -65,11 +79,7 @@ BENCHMARK(BM_ModelUpdate)->Apply(bench::sizes)->Unit(benchmark::kMillisecond)->U
 // command in a process of its own.
 static void BM_UpdateCommand(benchmark::State& state) {
   const Mesh& m = bench::orebody(1000000);
-  const Polylines lines = bench::acceptance_lines(1000000, 5.0);
-  const auto dir = std::filesystem::temp_directory_path() / "lode-bench-update";
-  std::filesystem::create_directories(dir);
-  io::write_mesh(m, dir / "in.ply");
-  io::write_polylines(lines, dir / "lines.csv");
+  const auto dir = write_acceptance_inputs("lode-bench-update");
   UpdateParams p;
   p.rings = kAcceptanceRings;
   double peak = 0, input_bytes = 0, solver_bytes = 0;
@@ -79,7 +89,7 @@ static void BM_UpdateCommand(benchmark::State& state) {
     const std::size_t base = bench::rss_bytes();
     state.ResumeTiming();
     Mesh in = io::read_mesh(dir / "in.ply");
-    input_bytes = static_cast<double>(in.x.size() * 3 * sizeof(double) + in.tri.size() * sizeof(uint32_t));
+    input_bytes = input_buffer_bytes(in);
     const Polylines l = io::read_polylines(dir / "lines.csv");
     const UpdateResult r = update(std::move(in), l, p);
     io::write_mesh(r.mesh, dir / "out.ply");
@@ -128,13 +138,8 @@ std::size_t run_lode_peak(const std::vector<std::string>& args) {
 // the benchmarks before it left (glibc's mmap threshold, raised by every large block freed,
 // puts later blocks on the heap, where freed ones stay), and its figure depends on the order.
 static void BM_UpdateProcess(benchmark::State& state) {
-  const Mesh& m = bench::orebody(1000000);
-  const Polylines lines = bench::acceptance_lines(1000000, 5.0);
-  const auto dir = std::filesystem::temp_directory_path() / "lode-bench-update-process";
-  std::filesystem::create_directories(dir);
-  io::write_mesh(m, dir / "in.ply");
-  io::write_polylines(lines, dir / "lines.csv");
-  const double input_bytes = static_cast<double>(m.x.size() * 3 * sizeof(double) + m.tri.size() * sizeof(uint32_t));
+  const auto dir = write_acceptance_inputs("lode-bench-update-process");
+  const double input_bytes = input_buffer_bytes(bench::orebody(1000000));
   const std::size_t loaded = run_lode_peak({"--version"});
   double peak = 0, solver_bytes = 0;
   bool ok = loaded > 0;

@@ -195,11 +195,15 @@ void leaf_intersect(const RTCIntersectFunctionNArguments* args) {
       double t, u, v;
       if (!ray_triangle(m, f, rc->o, rc->d, t, u, v)) return;
       if (u < -kRaySlack || v < -kRaySlack || u + v > 1 + kRaySlack) return;
-      const auto a = vertex(m, m.tri[3 * f]), b = vertex(m, m.tri[3 * f + 1]), c = vertex(m, m.tri[3 * f + 2]);
-      const double size = std::max({std::fabs(b[0] - a[0]) + std::fabs(b[1] - a[1]) + std::fabs(b[2] - a[2]),
-                                    std::fabs(c[0] - a[0]) + std::fabs(c[1] - a[1]) + std::fabs(c[2] - a[2])});
-      if (t < -kRaySlack * size) return;
-      t = std::max(t, 0.0);
+      if (t < 0) {
+        // Behind the origin: kept only within the slack, relative to the face's size (read
+        // again only here; most hits are ahead).
+        const auto a = vertex(m, m.tri[3 * f]), b = vertex(m, m.tri[3 * f + 1]), c = vertex(m, m.tri[3 * f + 2]);
+        const double size = std::max({std::fabs(b[0] - a[0]) + std::fabs(b[1] - a[1]) + std::fabs(b[2] - a[2]),
+                                      std::fabs(c[0] - a[0]) + std::fabs(c[1] - a[1]) + std::fabs(c[2] - a[2])});
+        if (t < -kRaySlack * size) return;
+        t = 0;
+      }
       if (t < rc->best_t || (t == rc->best_t && f < rc->best_face)) rc->best_t = t, rc->best_face = f, hit = true;
     });
     if (!hit) continue;
