@@ -5,10 +5,13 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <set>
 
 #include "engine/src/mesh_view.hpp"
 #include "kernels/field/level_set.hpp"
+#include "kernels/field/band_distance.hpp"
+#include "kernels/geometry/closest_point.hpp"
 #include "kernels/geometry/measures.hpp"
 #include "kernels/spatial/scene.hpp"
 #include "kernels/spatial/signed_distance.hpp"
@@ -99,21 +102,18 @@ TEST(Reconstruct, SignMethodsAgreeOnAValidSurface) {
   const Mesh lens = generate_orebody(g);
   const kernels::MeshView mv = view(lens);
   const std::array<double, 3> origin = kernels::face_bounding_box(mv).centre();
-  const double voxel = 1.5 * kernels::mean_edge_length(mv);
+  const double voxel = 0.9 * kernels::mean_edge_length(mv);
   const kernels::VertexCorners vc = kernels::build_vertex_corners(lens.tri, lens.num_vertices());
   const kernels::CornerTable ct = kernels::build_corner_table(lens.tri, vc);
   const kernels::PseudoNormals normals = kernels::build_pseudo_normals(mv, ct, vc);
-  const kernels::Scene scene(mv);
-  const auto inside = [&](std::span<const double> x, std::span<const double> y, std::span<const double> z,
-                          std::span<uint8_t> out) {
-    kernels::inside_by_pseudo_normals(mv, scene, normals, origin, 3 * voxel, x, y, z, out);
-  };
   const kernels::FieldSurface by_winding = kernels::level_set_surface(mv, origin, voxel, 2);
-  const kernels::FieldSurface by_normals = kernels::level_set_surface(mv, origin, voxel, 2, inside);
+  const kernels::FieldSurface by_normals = kernels::level_set_surface(mv, origin, voxel, 2, &normals);
   ASSERT_GT(by_winding.inside_voxels, 0u);
   EXPECT_GT(by_winding.winding_evaluations, 0u);
   EXPECT_EQ(by_normals.winding_evaluations, 0u);
-  EXPECT_EQ(by_normals.sign_tests, by_winding.sign_tests);
+  EXPECT_EQ(by_normals.active_voxels, by_winding.active_voxels);
+  EXPECT_EQ(by_normals.sign_tests, by_normals.active_voxels);
+  EXPECT_LT(by_winding.sign_tests, by_winding.active_voxels);
   EXPECT_EQ(by_normals.inside_voxels, by_winding.inside_voxels);
   EXPECT_EQ(by_normals.tri, by_winding.tri);
   EXPECT_EQ(by_normals.x, by_winding.x);
@@ -127,4 +127,52 @@ TEST(Reconstruct, SignMethodsAgreeOnAValidSurface) {
   Mesh flipped = lens;
   std::swap(flipped.tri[0], flipped.tri[1]);
   EXPECT_NE(reconstruct(flipped, p).report.sign_method.find("winding"), std::string::npos);
+}
+// The band's distances are the exact distances to the nearest face (checked against every face
+// for a sample of voxels, at mine coordinates), every voxel nearer than the band is in it, and
+// the surface extracted from it is closed with either sign, also with voxels smaller than the
+// facets (where a face's grown box reaches leaves without a voxel in the band).
+TEST(Reconstruct, BandDistancesAreExactAndTheSurfaceCloses) {
+  GenerateParams g;
+  g.triangles = 20000;
+  const Mesh lens = generate_orebody(g);
+  const kernels::MeshView mv = view(lens);
+  const std::array<double, 3> origin = kernels::face_bounding_box(mv).centre();
+  const double voxel = 0.9 * kernels::mean_edge_length(mv);
+  const kernels::DistanceBand b = kernels::band_distance(mv, origin, voxel, 2);
+  ASSERT_GT(b.active_voxels, 1000u);
+  EXPECT_LT(b.distance_evaluations, b.leaf_face_pairs * 64);  // the lower bounds prune
+  std::size_t checked = 0, wrong = 0;
+  for (std::size_t l = 0; l < b.leaf.size(); l += 13) {
+    for (std::size_t at = l % 7; at < kernels::kBandLeafVoxels; at += 7) {
+      const std::array<double, 3> q{origin[0] + voxel * (b.leaf[l][0] + static_cast<double>(at >> 6)),
+                                    origin[1] + voxel * (b.leaf[l][1] + static_cast<double>((at >> 3) & 7)),
+                                    origin[2] + voxel * (b.leaf[l][2] + static_cast<double>(at & 7))};
+      double best = std::numeric_limits<double>::infinity();
+      for (std::size_t f = 0; f < lens.num_faces(); ++f) {
+        const auto P = [&](uint32_t v) { return std::array<double, 3>{lens.x[v], lens.y[v], lens.z[v]}; };
+        best = std::min(best, kernels::closest_point_on_triangle(q, P(lens.tri[3 * f]), P(lens.tri[3 * f + 1]),
+                                                                  P(lens.tri[3 * f + 2])).dist2);
+      }
+      best = std::sqrt(best);
+      const float v = b.value[l * kernels::kBandLeafVoxels + at];
+      ++checked;
+      if (std::isfinite(v) != (best < 2 * voxel) || (std::isfinite(v) && std::fabs(v - best) > 1e-5 * voxel)) ++wrong;
+    }
+  }
+  EXPECT_GT(checked, 500u);
+  EXPECT_EQ(wrong, 0u);
+
+  const kernels::VertexCorners vc = kernels::build_vertex_corners(lens.tri, lens.num_vertices());
+  const kernels::CornerTable ct = kernels::build_corner_table(lens.tri, vc);
+  const kernels::PseudoNormals normals = kernels::build_pseudo_normals(mv, ct, vc);
+  for (const kernels::PseudoNormals* pn : {static_cast<const kernels::PseudoNormals*>(nullptr), &normals}) {
+    const kernels::FieldSurface s = kernels::level_set_surface(mv, origin, voxel, 2, pn);
+    Mesh m;
+    m.x = s.x, m.y = s.y, m.z = s.z, m.tri = s.tri;
+    const CheckReport c = check(m);
+    EXPECT_TRUE(c.closed) << (pn ? "pseudo-normals" : "winding");
+    EXPECT_TRUE(c.manifold);
+    EXPECT_EQ(c.components, 1u);
+  }
 }

@@ -124,26 +124,22 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     valid_closed = n[0] != 0 || n[1] != 0 || n[2] != 0;
   }
   if (valid_closed) valid_closed = self_intersections(in, {.max_pairs = 1}).empty();
-  InsideBatch inside;
   PseudoNormals normals;
   if (valid_closed) {
     normals = build_pseudo_normals(in, ict, ivc);
-    inside = [&](std::span<const double> x, std::span<const double> y, std::span<const double> z, std::span<uint8_t> out) {
-      inside_by_pseudo_normals(in, target, normals, origin, 3 * rep.voxel, x, y, z, out);
-    };
     rep.sign_method =
-        "angle-weighted pseudo-normal at the closest point (the input is a closed, manifold, outward, self-intersection-free "
-        "surface); tested per voxel within 1.5 voxels of the input, once per connected region of farther voxels in each 8^3 leaf";
+        "angle-weighted pseudo-normal at each voxel's closest point (the input is a closed, manifold, outward, "
+        "self-intersection-free surface)";
   } else {
     rep.sign_method =
-        "generalized winding number (fast dipole tree), threshold 1/2; evaluated per voxel within 1.5 voxels of the input, "
+        "generalized winding number (fast dipole tree), threshold 1/2; evaluated per voxel within one voxel of the input, "
         "once per connected region of farther voxels in each 8^3 leaf";
   }
   clock.stage("input", 0.1);
   // A band of two voxels each side: the extraction needs one, the second keeps far voxels (whose
   // sign is shared, see level_set_surface) in each leaf; three gave the same surface with half
   // as many voxels again to fill.
-  FieldSurface fs = level_set_surface(in, origin, rep.voxel, 2, inside);
+  FieldSurface fs = level_set_surface(in, origin, rep.voxel, 2, valid_closed ? &normals : nullptr);
   rep.active_voxels = fs.active_voxels;
   rep.inside_voxels = fs.inside_voxels;
   rep.winding_evaluations = fs.winding_evaluations;

@@ -2,7 +2,6 @@
 #include "kernels/field/level_set.hpp"
 
 #include <openvdb/openvdb.h>
-#include <openvdb/tools/MeshToVolume.h>
 #include <openvdb/tools/SignedFloodFill.h>
 #include <openvdb/tools/VolumeToMesh.h>
 #include <openvdb/tree/LeafManager.h>
@@ -14,6 +13,7 @@
 #include <mutex>
 
 #include "kernels/core/parallel.hpp"
+#include "kernels/field/band_distance.hpp"
 #include "kernels/field/winding.hpp"
 
 namespace lode::kernels {
@@ -72,43 +72,112 @@ void extract(openvdb::FloatGrid& grid, const std::array<double, 3>& o, FieldSurf
   }
 }
 
+// Signs of the inactive voxels of a distance band's leaves (all at least half_width voxels from
+// the input). Two 6-neighbours both farther than half a voxel from the surface are on the same
+// side of it (a surface crossing the segment between them passes within half a voxel of one),
+// so every inactive voxel shares the sign of its inactive neighbours and of its active ones
+// (at least half_width - 1 >= 1 voxel away): each connected set of inactive voxels in a leaf
+// takes the sign of an active voxel it touches, and it touches one (it is not the whole leaf,
+// which has active voxels). OpenVDB's signedFloodFill guesses these signs from the scan order
+// inside the leaf, which is wrong where a leaf holds inactive voxels on both sides of a thin
+// band; it is left the tiles between leaves only.
+void sign_inactive_voxels(openvdb::FloatGrid& grid, float background) {
+  openvdb::tree::LeafManager<openvdb::FloatTree> leaves(grid.tree());
+  leaves.foreach([background](openvdb::FloatTree::LeafNodeType& leaf, std::size_t) {
+    using Leaf = openvdb::FloatTree::LeafNodeType;
+    const auto& mask = leaf.getValueMask();
+    if (mask.isOn()) return;
+    std::array<int8_t, Leaf::SIZE> side{};  // 0 unknown, 1 outside, -1 inside
+    std::array<openvdb::Index, Leaf::SIZE> queue{};
+    std::size_t head = 0, tail = 0;
+    const auto neighbours = [](openvdb::Index i, auto&& f) {
+      const openvdb::Index x = i >> 6, y = (i >> 3) & 7, z = i & 7;
+      if (x > 0) f(i - 64);
+      if (x < 7) f(i + 64);
+      if (y > 0) f(i - 8);
+      if (y < 7) f(i + 8);
+      if (z > 0) f(i - 1);
+      if (z < 7) f(i + 1);
+    };
+    for (openvdb::Index i = 0; i < Leaf::SIZE; ++i) {
+      if (mask.isOn(i)) continue;
+      neighbours(i, [&](openvdb::Index j) {
+        if (side[i] == 0 && mask.isOn(j)) side[i] = leaf.getValue(j) < 0 ? -1 : 1;
+      });
+      if (side[i] != 0) queue[tail++] = i;
+    }
+    while (head < tail) {
+      const openvdb::Index i = queue[head++];
+      neighbours(i, [&](openvdb::Index j) {
+        if (!mask.isOn(j) && side[j] == 0) side[j] = side[i], queue[tail++] = j;
+      });
+    }
+    for (openvdb::Index i = 0; i < Leaf::SIZE; ++i)
+      if (!mask.isOn(i)) leaf.setValueOnly(i, side[i] < 0 ? -background : background);
+  });
+  // Tiles between leaves: from the leaves' corner values (minLevel 1 leaves the leaves alone).
+  openvdb::tools::signedFloodFill(grid.tree(), true, 1, 1);
+}
+
 }  // namespace
 
 FieldSurface level_set_surface(const MeshView& m, const std::array<double, 3>& o, double voxel, int half_width,
-                               const InsideBatch& inside) {
+                               const PseudoNormals* normals) {
   init_openvdb();
   FieldSurface out;
   const auto t0 = Clock::now();
   auto xform = openvdb::math::Transform::createLinearTransform(voxel);
-  std::vector<openvdb::Vec3s> pts(m.num_vertices());
-  for (std::size_t v = 0; v < m.num_vertices(); ++v)
-    pts[v] = openvdb::Vec3s(static_cast<float>((m.x[v] - o[0]) / voxel), static_cast<float>((m.y[v] - o[1]) / voxel),
-                            static_cast<float>((m.z[v] - o[2]) / voxel));
-  std::vector<openvdb::Vec3I> faces(m.num_faces());
-  for (std::size_t f = 0; f < m.num_faces(); ++f)
-    faces[f] = openvdb::Vec3I(m.tri[3 * f], m.tri[3 * f + 1], m.tri[3 * f + 2]);
-  openvdb::tools::QuadAndTriangleDataAdapter<openvdb::Vec3s, openvdb::Vec3I> adapter(pts, faces);
-  const auto hw = static_cast<float>(half_width);
-  openvdb::FloatGrid::Ptr grid = openvdb::tools::meshToVolume<openvdb::FloatGrid>(
-      adapter, *xform, hw, hw, openvdb::tools::UNSIGNED_DISTANCE_FIELD);
+  // The band's exact distances (and, for a valid closed surface, signs), leaf by leaf, become
+  // the grid's leaves; voxels outside the band stay inactive at the background.
+  const DistanceBand band = band_distance(m, o, voxel, half_width, normals);
+  using Leaf = openvdb::FloatTree::LeafNodeType;
+  static_assert(Leaf::SIZE == kBandLeafVoxels && Leaf::DIM == kBandLeafDim);
+  const auto background = static_cast<float>(voxel * half_width);
+  openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(background);
+  grid->setTransform(xform);
+  {
+    std::vector<Leaf*> made(band.leaf.size(), nullptr);
+    parallel_blocks(made.size(), 64, [&](std::size_t lo, std::size_t hi) {
+      for (std::size_t l = lo; l < hi; ++l) {
+        const auto& c = band.leaf[l];
+        auto* leaf = new Leaf(openvdb::Coord(c[0], c[1], c[2]), background, false);
+        const float* v = band.value.data() + l * kBandLeafVoxels;
+        for (openvdb::Index i = 0; i < Leaf::SIZE; ++i)
+          if (std::isfinite(v[i])) leaf->setValueOn(i, v[i]);
+        made[l] = leaf;
+      }
+    });
+    for (Leaf* leaf : made) grid->tree().addLeaf(leaf);  // the tree owns it now
+  }
   out.distance_s = since(t0);
+  if (normals) {
+    out.sign_tests = band.active_voxels;
+    out.active_voxels = band.active_voxels;
+    out.inside_voxels = band.inside_voxels;
+    const auto t1 = Clock::now();
+    grid->setGridClass(openvdb::GRID_LEVEL_SET);
+    sign_inactive_voxels(*grid, background);
+    out.sign_s = since(t1);
+    const auto t2 = Clock::now();
+    extract(*grid, o, out);
+    out.extract_s = since(t2);
+    return out;
+  }
 
   // Signs. The expensive part is the inside test (a winding number sums exact solid angles of
   // many faces near the surface), so it is asked only where the sign can change between
-  // neighbours. Two 6-neighbour voxels both farther than one voxel from the input cannot have
+  // neighbours. Two 6-neighbour voxels both farther than half a voxel from the input cannot have
   // the surface between them (a surface crossing the segment joining their centres passes within
-  // half a voxel of one of them). The band's distances are distances to the nearest face OpenVDB
-  // tried, an upper bound of the true distance, so "far" is taken at 1.5 voxels to leave that
-  // half a voxel of slack. Each connected region of such "far" voxels inside a leaf shares one
+  // half a voxel of one of them); the band's distances are exact, and "far" is taken at one voxel,
+  // twice that, for margin. Each connected region of such "far" voxels inside a leaf shares one
   // sign: it is asked once, at the region's voxel farthest from the surface (where the test is
-  // most clear-cut). Voxels within 1.5 voxels of the input are asked one by one. Pass 1 lists the
+  // most clear-cut). Voxels within one voxel of the input are asked one by one. Pass 1 lists the
   // points per leaf, one batch answers them all, pass 2 applies the signs; leaves are
   // independent, so the grid is the same whatever the threads.
   const auto t1 = Clock::now();
   openvdb::tree::LeafManager<openvdb::FloatTree> leaves(grid->tree());
   const std::size_t nleaves = leaves.leafCount();
-  const float far = static_cast<float>(1.5 * voxel);
-  using Leaf = openvdb::FloatTree::LeafNodeType;
+  const float far = static_cast<float>(voxel);
   constexpr openvdb::Index kN = Leaf::SIZE, kDim = Leaf::DIM;
   struct LeafQueries {
     std::vector<openvdb::Index> at;   // voxel offsets asked, in order
@@ -164,9 +233,7 @@ FieldSurface level_set_surface(const MeshView& m, const std::array<double, 3>& o
       }
   });
   std::vector<uint8_t> inside_at(nq, 0);
-  if (inside) {
-    inside(qx, qy, qz, inside_at);
-  } else {
+  {
     // Generalized winding number >= 1/2. A coarse evaluation first (dipoles from 1.25 cluster
     // radii, against 2 for the exact pass: far fewer faces summed exactly); only a value it
     // leaves near the threshold is evaluated again at full accuracy. On a closed surface w is ~0
@@ -193,12 +260,12 @@ FieldSurface level_set_surface(const MeshView& m, const std::array<double, 3>& o
         }
     }
   });
-  out.winding_evaluations = inside ? 0 : nq;
+  out.winding_evaluations = nq;
   out.sign_tests = nq;
   for (std::size_t i = 0; i < nleaves; ++i) out.inside_voxels += inside_count[i], out.active_voxels += active[i];
   grid->setGridClass(openvdb::GRID_LEVEL_SET);
   // The background beyond the band was "outside" everywhere; inside the body it must be inside.
-  openvdb::tools::signedFloodFill(grid->tree());
+  sign_inactive_voxels(*grid, background);
   out.sign_s = since(t1);
 
   const auto t2 = Clock::now();

@@ -2,12 +2,13 @@
 // dynamic topology"). The only place Lode includes OpenVDB: its headers are heavy, so every grid
 // stays behind this interface.
 //
-//   level_set_surface: a mesh resampled through a signed distance band: unsigned distances from
-//   OpenVDB's meshToVolume (valid for any triangle soup), signs from generalized winding numbers
-//   (robust to holes, non-manifold edges and self-intersections, where OpenVDB's own
-//   inside/outside flood fill needs a watertight mesh) or from the caller's exact inside test
-//   for a valid closed surface, the zero level extracted by volumeToMesh and its quads split
-//   along the shorter diagonal.
+//   level_set_surface: a mesh resampled through a signed distance band: exact distances from
+//   band_distance.hpp (valid for any triangle soup; about 4x faster than OpenVDB's meshToVolume
+//   on a million faces), signs from generalized winding numbers (robust to holes, non-manifold
+//   edges and self-intersections, where OpenVDB's own inside/outside flood fill needs a
+//   watertight mesh) or, for a valid closed surface, from the pseudo-normal at each voxel's
+//   closest point, the zero level extracted by volumeToMesh and its quads split along the
+//   shorter diagonal.
 //
 //   implicit_surface: the zero level of a field given as a function, evaluated only in a narrow
 //   band grown from seed points (the band follows the surface as the zero crossing moves), then
@@ -21,6 +22,7 @@
 #include <vector>
 
 #include "kernels/core/mesh_view.hpp"
+#include "kernels/spatial/signed_distance.hpp"
 
 namespace lode::kernels {
 
@@ -34,18 +36,13 @@ struct FieldSurface {
   double distance_s = 0, sign_s = 0, extract_s = 0;
 };
 
-/// Inside test of a batch of points in the local frame: inside[i] = 1 for a point inside. Called
-/// once, from the calling thread (it may run in parallel itself).
-using InsideBatch = std::function<void(std::span<const double>, std::span<const double>, std::span<const double>,
-                                       std::span<uint8_t>)>;
-
 /// `origin`: the local frame's origin (the float grid works relative to it); `voxel`: grid
-/// spacing (model units); `half_width`: band half width in voxels. `inside`: the inside test
-/// where the caller has a cheaper exact one (a closed, manifold, consistently oriented mesh
-/// free of self-intersections: the pseudo-normal sign); empty: generalized winding numbers,
-/// right for any triangle soup.
+/// spacing (model units); `half_width`: band half width in voxels. `normals`: the mesh's
+/// pseudo-normals where it is a closed, manifold, consistently oriented mesh free of
+/// self-intersections (exact sign at no extra query); null: generalized winding numbers, right
+/// for any triangle soup.
 FieldSurface level_set_surface(const MeshView& mesh, const std::array<double, 3>& origin, double voxel, int half_width = 3,
-                               const InsideBatch& inside = {});
+                               const PseudoNormals* normals = nullptr);
 
 /// Zero level of `field` (local coordinates relative to `origin`; negative inside), evaluated in
 /// a band of `half_width` voxels grown from `seeds` (local coordinates) until it encloses the zero

@@ -1,0 +1,229 @@
+// Exact narrow-band distance by per-leaf binning of faces; see band_distance.hpp.
+#include "kernels/field/band_distance.hpp"
+
+#include <tbb/parallel_sort.h>
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <limits>
+
+#include "kernels/core/parallel.hpp"
+#include "kernels/geometry/closest_point.hpp"
+#include "kernels/topology/corner_table.hpp"
+
+namespace lode::kernels {
+namespace {
+
+using P3 = std::array<double, 3>;
+
+// Leaf coordinates (index / 8) packed 21 bits per axis, offset so that the key orders like
+// (x, y, z).
+constexpr int64_t kKeyBias = int64_t{1} << 20;
+uint64_t leaf_key(int64_t lx, int64_t ly, int64_t lz) noexcept {
+  return (static_cast<uint64_t>(lx + kKeyBias) << 42) | (static_cast<uint64_t>(ly + kKeyBias) << 21) |
+         static_cast<uint64_t>(lz + kKeyBias);
+}
+std::array<int32_t, 3> key_origin(uint64_t k) noexcept {
+  constexpr uint64_t mask = (uint64_t{1} << 21) - 1;
+  return {static_cast<int32_t>((static_cast<int64_t>((k >> 42) & mask) - kKeyBias) * 8),
+          static_cast<int32_t>((static_cast<int64_t>((k >> 21) & mask) - kKeyBias) * 8),
+          static_cast<int32_t>((static_cast<int64_t>(k & mask) - kKeyBias) * 8)};
+}
+int64_t floor_div8(int64_t v) noexcept { return v >= 0 ? v / 8 : -((-v + 7) / 8); }
+
+struct Pair {
+  uint64_t key;
+  uint32_t face;
+};
+
+// A face in index coordinates with its voxel box (centres that can be within the band).
+struct IndexFace {
+  P3 a, b, c;
+  P3 lo, hi;          // bounding box of the face
+  int64_t vlo[3], vhi[3];  // voxel box
+  P3 n;               // unit normal (zero when degenerate)
+  double nd = 0;      // n . a
+  bool ok = false;
+};
+
+IndexFace index_face(const MeshView& m, uint32_t f, const std::array<double, 3>& o, double inv, double hw) {
+  IndexFace F;
+  P3* p[3] = {&F.a, &F.b, &F.c};
+  for (int k = 0; k < 3; ++k) {
+    const uint32_t v = m.tri[3 * f + static_cast<uint32_t>(k)];
+    *p[k] = {(m.x[v] - o[0]) * inv, (m.y[v] - o[1]) * inv, (m.z[v] - o[2]) * inv};
+  }
+  for (int k = 0; k < 3; ++k) {
+    F.lo[k] = std::min({F.a[k], F.b[k], F.c[k]});
+    F.hi[k] = std::max({F.a[k], F.b[k], F.c[k]});
+    if (!std::isfinite(F.lo[k]) || !std::isfinite(F.hi[k])) return F;
+    F.vlo[k] = static_cast<int64_t>(std::ceil(F.lo[k] - hw));
+    F.vhi[k] = static_cast<int64_t>(std::floor(F.hi[k] + hw));
+    if (F.vlo[k] > F.vhi[k]) return F;
+  }
+  const P3 u{F.b[0] - F.a[0], F.b[1] - F.a[1], F.b[2] - F.a[2]};
+  const P3 w{F.c[0] - F.a[0], F.c[1] - F.a[1], F.c[2] - F.a[2]};
+  const P3 n{u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
+  const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  if (len > 0 && std::isfinite(len)) {
+    F.n = {n[0] / len, n[1] / len, n[2] / len};
+    F.nd = F.n[0] * F.a[0] + F.n[1] * F.a[1] + F.n[2] * F.a[2];
+  } else {
+    F.n = {0, 0, 0};
+  }
+  F.ok = true;
+  return F;
+}
+
+// The side of q (index coordinates) from the pseudo-normal of the feature its closest point
+// on face f lies on: true inside. Ericson's regions give exact zero weights on edges and
+// vertices, so the feature is read off the barycentric coordinates.
+bool inside_of(const MeshView& m, const PseudoNormals& pn, uint32_t f, const P3& q, const TrianglePoint& tp) {
+  if (tp.dist2 == 0) return true;  // on the surface: inside, as a winding number of 1/2 is
+  const double b[3] = {tp.b0, tp.b1, tp.b2};
+  int zeros = 0, zero = -1, one = -1;
+  for (int k = 0; k < 3; ++k) {
+    if (b[k] == 0) ++zeros, zero = k;
+    if (b[k] == 1) one = k;
+  }
+  Vec3d normal = pn.face[f];
+  if (one >= 0) {
+    normal = pn.vertex[m.tri[3 * f + static_cast<uint32_t>(one)]];
+  } else if (zeros == 1) {
+    const uint32_t o = pn.opp[3 * f + static_cast<uint32_t>(zero)];  // the corner opposite the edge
+    if (o != kNoCorner) normal += pn.face[face_of(o)];
+  }
+  const double d = (q[0] - tp.px) * normal.x + (q[1] - tp.py) * normal.y + (q[2] - tp.pz) * normal.z;
+  return d <= 0;
+}
+
+}  // namespace
+
+DistanceBand band_distance(const MeshView& m, const std::array<double, 3>& o, double voxel, int half_width,
+                           const PseudoNormals* normals) {
+  assert(voxel > 0 && half_width >= 1);
+  DistanceBand band;
+  band.signed_by_normals = normals != nullptr;
+  const std::size_t nf = m.num_faces();
+  const double inv = 1.0 / voxel, hw = half_width, hw2 = hw * hw;
+
+  // 1. (leaf, face) pairs: counted, then written in face order.
+  std::vector<uint32_t> count(nf + 1, 0);
+  parallel_blocks(nf, 16384, [&](std::size_t lo, std::size_t hi) {
+    for (std::size_t f = lo; f < hi; ++f) {
+      const IndexFace F = index_face(m, static_cast<uint32_t>(f), o, inv, hw);
+      if (!F.ok) continue;
+      uint64_t n = 1;
+      for (int k = 0; k < 3; ++k) n *= static_cast<uint64_t>(floor_div8(F.vhi[k]) - floor_div8(F.vlo[k]) + 1);
+      count[f + 1] = static_cast<uint32_t>(n);
+    }
+  });
+  for (std::size_t f = 0; f < nf; ++f) count[f + 1] += count[f];
+  std::vector<Pair> pairs(count[nf]);
+  parallel_blocks(nf, 16384, [&](std::size_t lo, std::size_t hi) {
+    for (std::size_t f = lo; f < hi; ++f) {
+      if (count[f + 1] == count[f]) continue;
+      const IndexFace F = index_face(m, static_cast<uint32_t>(f), o, inv, hw);
+      std::size_t at = count[f];
+      for (int64_t lx = floor_div8(F.vlo[0]); lx <= floor_div8(F.vhi[0]); ++lx)
+        for (int64_t ly = floor_div8(F.vlo[1]); ly <= floor_div8(F.vhi[1]); ++ly)
+          for (int64_t lz = floor_div8(F.vlo[2]); lz <= floor_div8(F.vhi[2]); ++lz)
+            pairs[at++] = {leaf_key(lx, ly, lz), static_cast<uint32_t>(f)};
+    }
+  });
+  count = {};
+  // Unique (key, face) pairs: the sorted order is the same whatever the threads.
+  tbb::parallel_sort(pairs.begin(), pairs.end(),
+                     [](const Pair& a, const Pair& b) { return a.key < b.key || (a.key == b.key && a.face < b.face); });
+  band.leaf_face_pairs = pairs.size();
+  std::vector<std::size_t> run;  // start of each leaf's pairs
+  for (std::size_t i = 0; i < pairs.size(); ++i)
+    if (i == 0 || pairs[i].key != pairs[i - 1].key) run.push_back(i);
+  const std::size_t nleaves = run.size();
+  run.push_back(pairs.size());
+  band.leaf.resize(nleaves);
+  band.value.assign(nleaves * kBandLeafVoxels, std::numeric_limits<float>::infinity());
+  std::vector<std::size_t> active(nleaves, 0), inside(nleaves, 0), evaluations(nleaves, 0);
+
+  // 2. Per leaf: the least distance of each voxel over the leaf's faces, then its sign.
+  parallel_blocks(nleaves, 1, [&](std::size_t l0, std::size_t l1) {
+    std::array<double, kBandLeafVoxels> best;
+    std::array<uint32_t, kBandLeafVoxels> best_face;
+    for (std::size_t l = l0; l < l1; ++l) {
+      const std::array<int32_t, 3> org = key_origin(pairs[run[l]].key);
+      band.leaf[l] = org;
+      best.fill(hw2);
+      best_face.fill(kNoCorner);
+      std::size_t evals = 0;
+      for (std::size_t i = run[l]; i < run[l + 1]; ++i) {
+        const uint32_t f = pairs[i].face;
+        const IndexFace F = index_face(m, f, o, inv, hw);
+        int64_t lo[3], hi[3];
+        for (int k = 0; k < 3; ++k) {
+          lo[k] = std::max<int64_t>(F.vlo[k], org[k]);
+          hi[k] = std::min<int64_t>(F.vhi[k], org[k] + 7);
+        }
+        for (int64_t x = lo[0]; x <= hi[0]; ++x) {
+          const double qx = static_cast<double>(x);
+          const double ex = std::max({F.lo[0] - qx, 0.0, qx - F.hi[0]});
+          for (int64_t y = lo[1]; y <= hi[1]; ++y) {
+            const double qy = static_cast<double>(y);
+            const double ey = std::max({F.lo[1] - qy, 0.0, qy - F.hi[1]});
+            const double exy = ex * ex + ey * ey;
+            const std::size_t row = static_cast<std::size_t>(x - org[0]) * 64 + static_cast<std::size_t>(y - org[1]) * 8;
+            for (int64_t z = lo[2]; z <= hi[2]; ++z) {
+              const double qz = static_cast<double>(z);
+              const std::size_t at = row + static_cast<std::size_t>(z - org[2]);
+              // Lower bounds first: the distance to the face's box, and to its plane.
+              const double ez = std::max({F.lo[2] - qz, 0.0, qz - F.hi[2]});
+              if (exy + ez * ez >= best[at]) continue;
+              const double h = F.n[0] * qx + F.n[1] * qy + F.n[2] * qz - F.nd;
+              if (h * h >= best[at]) continue;
+              ++evals;
+              const double d2 = closest_point_on_triangle({qx, qy, qz}, F.a, F.b, F.c).dist2;
+              if (d2 < best[at]) best[at] = d2, best_face[at] = f;
+            }
+          }
+        }
+      }
+      evaluations[l] = evals;
+      float* out = band.value.data() + l * kBandLeafVoxels;
+      for (std::size_t at = 0; at < kBandLeafVoxels; ++at) {
+        if (best_face[at] == kNoCorner) continue;
+        ++active[l];
+        float v = static_cast<float>(std::sqrt(best[at]) * voxel);
+        if (normals) {
+          const P3 q{static_cast<double>(org[0] + static_cast<int32_t>(at >> 6)),
+                     static_cast<double>(org[1] + static_cast<int32_t>((at >> 3) & 7)),
+                     static_cast<double>(org[2] + static_cast<int32_t>(at & 7))};
+          const uint32_t f = best_face[at];
+          const IndexFace F = index_face(m, f, o, inv, hw);
+          if (inside_of(m, *normals, f, q, closest_point_on_triangle(q, F.a, F.b, F.c))) v = -v, ++inside[l];
+        }
+        out[at] = v;
+      }
+    }
+  });
+  // A face's grown box may reach a leaf none of whose voxels is within the band: such a leaf
+  // is dropped (left to the grid's tiles), since a leaf's inactive voxels take their sign from
+  // its active ones.
+  std::size_t kept = 0;
+  for (std::size_t l = 0; l < nleaves; ++l) {
+    band.active_voxels += active[l];
+    band.inside_voxels += inside[l];
+    band.distance_evaluations += evaluations[l];
+    if (active[l] == 0) continue;
+    if (kept != l) {
+      band.leaf[kept] = band.leaf[l];
+      std::copy_n(band.value.begin() + static_cast<std::ptrdiff_t>(l * kBandLeafVoxels), kBandLeafVoxels,
+                  band.value.begin() + static_cast<std::ptrdiff_t>(kept * kBandLeafVoxels));
+    }
+    ++kept;
+  }
+  band.leaf.resize(kept);
+  band.value.resize(kept * kBandLeafVoxels);
+  return band;
+}
+
+}  // namespace lode::kernels
