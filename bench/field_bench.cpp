@@ -1,5 +1,6 @@
-// Level sets on OpenVDB grids (kernels/field; Museth 2013): the level-set sampling of a mesh
-// (unsigned distance band by meshToVolume, signs by generalized winding numbers) and the
+// Level sets on OpenVDB grids (kernels/field; Museth 2013): the exact distance band of a mesh
+// alone (band_distance, at the voxel `lode reconstruct` takes: l_rec / 1.1 with l_rec the mean
+// edge), the level-set sampling of a mesh (that band, signs by generalized winding numbers) and the
 // iso-surface extraction (volumeToMesh, quads split), on generated orebodies with the voxel at
 // the mesh's mean edge length (what `lode reconstruct` does at l_rec = one edge), and the
 // narrow-band sampling of an implicit field (the lens's ellipsoid, evaluated only near its zero
@@ -10,6 +11,7 @@
 #include <cmath>
 
 #include "engine/src/mesh_view.hpp"
+#include "kernels/field/band_distance.hpp"
 #include "kernels/field/level_set.hpp"
 #include "kernels/geometry/measures.hpp"
 #include "lode/generate.hpp"
@@ -29,6 +31,34 @@ void surface_counters(benchmark::State& state, const kernels::FieldSurface& s) {
 }
 
 }  // namespace
+
+// The distance band alone, unsigned and signed by pseudo-normals (Arg 1).
+static void BM_BandDistance(benchmark::State& state) {
+  const Mesh& m = bench::orebody(static_cast<std::size_t>(state.range(0)));
+  const kernels::MeshView mv = view(m);
+  const double voxel = kernels::mean_edge_length(mv) / 1.1;
+  const kernels::Box3 box = kernels::face_bounding_box(mv);
+  kernels::PseudoNormals normals;
+  if (state.range(1) != 0) {
+    const kernels::VertexCorners vc = kernels::build_vertex_corners(m.tri, m.num_vertices());
+    normals = kernels::build_pseudo_normals(mv, kernels::build_corner_table(m.tri, vc), vc);
+  }
+  kernels::DistanceBand b;
+  for (auto _ : state) b = kernels::band_distance(mv, box.centre(), voxel, 2, state.range(1) != 0 ? &normals : nullptr);
+  state.counters["leaves"] = static_cast<double>(b.leaf.size());
+  state.counters["active_voxels"] = static_cast<double>(b.active_voxels);
+  state.counters["leaf_face_pairs"] = static_cast<double>(b.leaf_face_pairs);
+  state.counters["evaluations"] = static_cast<double>(b.distance_evaluations);
+  state.counters["triangles/s"] = benchmark::Counter(static_cast<double>(m.num_faces()), benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_BandDistance)
+    ->Apply([](benchmark::internal::Benchmark* b) {
+      for (std::size_t n : bench::orebody_sizes())
+        for (int64_t sign : {0, 1}) b->Args({static_cast<int64_t>(n), sign});
+    })
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(2);
 
 // Mesh -> signed band -> iso-surface; stage times as counters (sampling = the distance band,
 // sign = winding numbers and flood fill, extract = volumeToMesh and the quad split).

@@ -30,6 +30,21 @@ std::array<int32_t, 3> key_origin(uint64_t k) noexcept {
           static_cast<int32_t>((static_cast<int64_t>((k >> 21) & mask) - kKeyBias) * 8),
           static_cast<int32_t>((static_cast<int64_t>(k & mask) - kKeyBias) * 8)};
 }
+// floor and ceil of a finite double well inside the int64 range, inline (std::floor is a libm
+// call without SSE4.1, and a face's box takes six).
+int64_t ifloor(double v) noexcept {
+  const auto t = static_cast<int64_t>(v);  // truncation
+  return static_cast<double>(t) > v ? t - 1 : t;
+}
+int64_t iceil(double v) noexcept {
+  const auto t = static_cast<int64_t>(v);
+  return static_cast<double>(t) < v ? t + 1 : t;
+}
+// How far q lies outside [lo, hi] (0 inside).
+inline double box_gap(double lo, double hi, double q) noexcept {
+  const double below = lo - q, above = q - hi;
+  return below > 0 ? below : (above > 0 ? above : 0.0);
+}
 int64_t floor_div8(int64_t v) noexcept { return v >= 0 ? v / 8 : -((-v + 7) / 8); }
 
 struct Pair {
@@ -44,6 +59,7 @@ struct IndexFace {
   int64_t vlo[3], vhi[3];  // voxel box
   P3 n;               // unit normal (zero when degenerate)
   double nd = 0;      // n . a
+  double inv_nz = 0;  // 1 / n.z, 0 when the face is nearly vertical
   bool ok = false;
 };
 
@@ -58,8 +74,9 @@ IndexFace index_face(const MeshView& m, uint32_t f, const std::array<double, 3>&
     F.lo[k] = std::min({F.a[k], F.b[k], F.c[k]});
     F.hi[k] = std::max({F.a[k], F.b[k], F.c[k]});
     if (!std::isfinite(F.lo[k]) || !std::isfinite(F.hi[k])) return F;
-    F.vlo[k] = static_cast<int64_t>(std::ceil(F.lo[k] - hw));
-    F.vhi[k] = static_cast<int64_t>(std::floor(F.hi[k] + hw));
+    if (!(std::fabs(F.lo[k]) < 1e15 && std::fabs(F.hi[k]) < 1e15)) return F;
+    F.vlo[k] = iceil(F.lo[k] - hw);
+    F.vhi[k] = ifloor(F.hi[k] + hw);
     if (F.vlo[k] > F.vhi[k]) return F;
   }
   const P3 u{F.b[0] - F.a[0], F.b[1] - F.a[1], F.b[2] - F.a[2]};
@@ -69,12 +86,67 @@ IndexFace index_face(const MeshView& m, uint32_t f, const std::array<double, 3>&
   if (len > 0 && std::isfinite(len)) {
     F.n = {n[0] / len, n[1] / len, n[2] / len};
     F.nd = F.n[0] * F.a[0] + F.n[1] * F.a[1] + F.n[2] * F.a[2];
+    if (std::fabs(F.n[2]) > 1e-6) F.inv_nz = 1.0 / F.n[2];
   } else {
     F.n = {0, 0, 0};
   }
   F.ok = true;
   return F;
 }
+
+// Squared distance from the voxel centres of a row (x, y fixed, z varying) to one face: Ericson's
+// Voronoi-region closest point (kernels/geometry/closest_point.hpp) with the face's dot products
+// taken once and the query's two dot products updated along the row.
+class FaceDistance {
+ public:
+  explicit FaceDistance(const IndexFace& F) : F_(F) {
+    for (int k = 0; k < 3; ++k) ab_[k] = F.b[k] - F.a[k], ac_[k] = F.c[k] - F.a[k];
+    aa_ = dot(ab_, ab_), cc_ = dot(ac_, ac_), abac_ = dot(ab_, ac_);
+    degenerate_ = !(aa_ * cc_ - abac_ * abac_ > 1e-12 * aa_ * cc_);
+  }
+  void row(double qx, double qy) const noexcept {
+    apx_ = qx - F_.a[0], apy_ = qy - F_.a[1];
+    e1_ = ab_[0] * apx_ + ab_[1] * apy_;
+    e2_ = ac_[0] * apx_ + ac_[1] * apy_;
+    qx_ = qx, qy_ = qy;
+  }
+  [[nodiscard]] double dist2(double qz) const noexcept {
+    if (degenerate_) return closest_point_on_triangle({qx_, qy_, qz}, F_.a, F_.b, F_.c).dist2;
+    const double apz = qz - F_.a[2];
+    const double d1 = e1_ + ab_[2] * apz, d2 = e2_ + ac_[2] * apz;
+    // The closest point is a + v ab + w ac.
+    double v, w;
+    const double d3 = d1 - aa_, d4 = d2 - abac_;  // against b
+    const double d5 = d1 - abac_, d6 = d2 - cc_;  // against c
+    const double vc = d1 * d4 - d3 * d2, vb = d5 * d2 - d1 * d6, va = d3 * d6 - d5 * d4;
+    if (d1 <= 0 && d2 <= 0) {
+      v = 0, w = 0;
+    } else if (d3 >= 0 && d4 <= d3) {
+      v = 1, w = 0;
+    } else if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+      v = d1 / (d1 - d3), w = 0;
+    } else if (d6 >= 0 && d5 <= d6) {
+      v = 0, w = 1;
+    } else if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+      v = 0, w = d2 / (d2 - d6);
+    } else if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) {
+      w = (d4 - d3) / ((d4 - d3) + (d5 - d6)), v = 1 - w;
+    } else {
+      const double inv = 1.0 / (va + vb + vc);
+      v = vb * inv, w = vc * inv;
+    }
+    const double dx = apx_ - v * ab_[0] - w * ac_[0], dy = apy_ - v * ab_[1] - w * ac_[1], dz = apz - v * ab_[2] - w * ac_[2];
+    return dx * dx + dy * dy + dz * dz;
+  }
+
+ private:
+  static double dot(const P3& a, const P3& b) noexcept { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+  const IndexFace& F_;
+  P3 ab_{}, ac_{};
+  double aa_ = 0, cc_ = 0, abac_ = 0;
+  bool degenerate_ = false;
+  mutable double apx_ = 0, apy_ = 0, e1_ = 0, e2_ = 0, qx_ = 0, qy_ = 0;
+};
 
 // The side of q (index coordinates) from the pseudo-normal of the feature its closest point
 // on face f lies on: true inside. Ericson's regions give exact zero weights on edges and
@@ -164,24 +236,38 @@ DistanceBand band_distance(const MeshView& m, const std::array<double, 3>& o, do
           lo[k] = std::max<int64_t>(F.vlo[k], org[k]);
           hi[k] = std::min<int64_t>(F.vhi[k], org[k] + 7);
         }
+        const FaceDistance D(F);
         for (int64_t x = lo[0]; x <= hi[0]; ++x) {
           const double qx = static_cast<double>(x);
-          const double ex = std::max({F.lo[0] - qx, 0.0, qx - F.hi[0]});
+          const double ex = box_gap(F.lo[0], F.hi[0], qx);
           for (int64_t y = lo[1]; y <= hi[1]; ++y) {
             const double qy = static_cast<double>(y);
-            const double ey = std::max({F.lo[1] - qy, 0.0, qy - F.hi[1]});
+            const double ey = box_gap(F.lo[1], F.hi[1], qy);
             const double exy = ex * ex + ey * ey;
             const std::size_t row = static_cast<std::size_t>(x - org[0]) * 64 + static_cast<std::size_t>(y - org[1]) * 8;
-            for (int64_t z = lo[2]; z <= hi[2]; ++z) {
+            if (exy >= hw2) continue;
+            // The row's voxels near the face's plane (the box's rows and the voxels' own box
+            // and plane tests below do the rest); widened by a voxel so rounding cannot cut it.
+            const double hxy = F.n[0] * qx + F.n[1] * qy - F.nd;
+            int64_t z0 = lo[2], z1 = hi[2];
+            if (F.inv_nz != 0) {
+              const double za = (-hw - hxy) * F.inv_nz, zb = (hw - hxy) * F.inv_nz;
+              z0 = std::max<int64_t>(z0, static_cast<int64_t>(std::min(za, zb)) - 1);
+              z1 = std::min<int64_t>(z1, static_cast<int64_t>(std::max(za, zb)) + 1);
+            } else if (std::fabs(hxy) >= hw) {
+              continue;
+            }
+            D.row(qx, qy);
+            for (int64_t z = z0; z <= z1; ++z) {
               const double qz = static_cast<double>(z);
               const std::size_t at = row + static_cast<std::size_t>(z - org[2]);
-              // Lower bounds first: the distance to the face's box, and to its plane.
-              const double ez = std::max({F.lo[2] - qz, 0.0, qz - F.hi[2]});
+              // Lower bounds: the distance to the face's box, and to its plane.
+              const double ez = box_gap(F.lo[2], F.hi[2], qz);
               if (exy + ez * ez >= best[at]) continue;
-              const double h = F.n[0] * qx + F.n[1] * qy + F.n[2] * qz - F.nd;
+              const double h = hxy + F.n[2] * qz;
               if (h * h >= best[at]) continue;
               ++evals;
-              const double d2 = closest_point_on_triangle({qx, qy, qz}, F.a, F.b, F.c).dist2;
+              const double d2 = D.dist2(qz);
               if (d2 < best[at]) best[at] = d2, best_face[at] = f;
             }
           }

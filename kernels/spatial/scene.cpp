@@ -646,9 +646,10 @@ void Scene::ray_hits(const MeshView& mesh, std::span<const double> x, std::span<
 void closest_points_reach_first(const Scene& scene, const MeshView& mesh, std::span<const double> x,
                                 std::span<const double> y, std::span<const double> z, std::span<SurfacePoint> out,
                                 double reach, QueryOptions options) {
-  options.max_distance = reach;
+  const double bound = options.max_distance;
+  options.max_distance = std::min(reach, bound);
   scene.closest_points(mesh, x, y, z, out, options);
-  if (!std::isfinite(reach)) return;
+  if (!(options.max_distance < bound)) return;
   std::vector<uint32_t> beyond;
   for (std::size_t i = 0; i < out.size(); ++i)
     if (out[i].where == Location::none) beyond.push_back(static_cast<uint32_t>(i));
@@ -656,7 +657,7 @@ void closest_points_reach_first(const Scene& scene, const MeshView& mesh, std::s
   std::vector<double> bx(beyond.size()), by(beyond.size()), bz(beyond.size());
   for (std::size_t k = 0; k < beyond.size(); ++k) bx[k] = x[beyond[k]], by[k] = y[beyond[k]], bz[k] = z[beyond[k]];
   std::vector<SurfacePoint> again(beyond.size());
-  options.max_distance = std::numeric_limits<double>::infinity();
+  options.max_distance = bound;
   scene.closest_points(mesh, bx, by, bz, again, options);
   for (std::size_t k = 0; k < beyond.size(); ++k) out[beyond[k]] = again[k];
 }

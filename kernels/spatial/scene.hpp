@@ -114,8 +114,8 @@ class Scene {
 };
 
 /// Closest points searched within `reach` first (a search that stops early: several times
-/// faster when most points lie that close), then without a bound for the points beyond it; the
-/// same answers as one unbounded search. `options.max_distance` is ignored.
+/// faster when most points lie that close), then within `options.max_distance` (unbounded by
+/// default) for the points beyond it; the same answers as one search within max_distance.
 void closest_points_reach_first(const Scene& scene, const MeshView& mesh, std::span<const double> x,
                                 std::span<const double> y, std::span<const double> z, std::span<SurfacePoint> out,
                                 double reach, QueryOptions options = {});
