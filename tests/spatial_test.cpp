@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "engine/src/mesh_view.hpp"
@@ -104,6 +105,52 @@ TEST(Scene, MaxDistanceLeavesFarQueriesUnmatched) {
   EXPECT_EQ(out[1].where, Location::none);
 }
 
+
+// A search within a short reach first, then within the caller's bound, answers exactly as one
+// search within that bound: the points nearer than the reach, between it and the bound, and
+// beyond the bound (unmatched) alike.
+TEST(Scene, ReachFirstAnswersLikeOneSearch) {
+  const Mesh m = generate_orebody({.seed = 9, .triangles = 6000});
+  const MeshView mv = view(m);
+  const Scene scene(mv);
+  const kernels::Box3 box = kernels::face_bounding_box(mv);
+  const double edge = kernels::mean_edge_length(mv);
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> t(-0.2, 1.2);
+  std::vector<double> x(3000), y(3000), z(3000);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    x[i] = box.lo[0] + t(rng) * (box.hi[0] - box.lo[0]);
+    y[i] = box.lo[1] + t(rng) * (box.hi[1] - box.lo[1]);
+    z[i] = box.lo[2] + t(rng) * (box.hi[2] - box.lo[2]);
+  }
+  for (std::size_t v = 0; v < m.num_vertices(); v += 7)  // and points just off the surface
+    x.push_back(m.x[v] + 0.01 * edge), y.push_back(m.y[v]), z.push_back(m.z[v] - 0.02 * edge);
+  for (const double bound : {3 * edge, std::numeric_limits<double>::infinity()}) {
+    QueryOptions o;
+    o.max_distance = bound;
+    std::vector<SurfacePoint> one(x.size()), two(x.size());
+    scene.closest_points(mv, x, y, z, one, o);
+    closest_points_reach_first(scene, mv, x, y, z, two, 0.1 * edge, o);
+    std::size_t near = 0, between = 0, none = 0;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      ASSERT_EQ(one[i].where, two[i].where) << i;
+      if (one[i].where == Location::none) {
+        ++none;
+        continue;
+      }
+      EXPECT_EQ(one[i].face, two[i].face);
+      EXPECT_EQ(one[i].distance, two[i].distance);
+      (one[i].distance <= 0.1 * edge ? near : between) += 1;
+    }
+    EXPECT_GT(between, 0u);
+    if (std::isfinite(bound)) {
+      EXPECT_GT(none, 0u);
+    } else {
+      EXPECT_EQ(none, 0u);
+    }
+    EXPECT_GT(near, 0u);
+  }
+}
 TEST_P(SceneBuilds, RaysHitNearestInEitherSense) {
   const Mesh m = test::make_box(500000, 7000000, 0, 500010, 7000010, 10);
   const MeshView mv = view(m);
