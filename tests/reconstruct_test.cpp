@@ -94,15 +94,23 @@ TEST(ReconstructReal, BabbittBecomesAClosedManifold) {
   EXPECT_FALSE(r.report.sign_method.empty());
 }
 
+// A generated lens at mine coordinates and a grid a little finer than its facets (as
+// `lode reconstruct` takes: l_rec / 1.1 with l_rec the mean edge).
+struct LensGrid {
+  explicit LensGrid(std::size_t triangles)
+      : lens(generate_orebody({.triangles = triangles})), mv(view(lens)),
+        origin(kernels::face_bounding_box(mv).centre()), voxel(0.9 * kernels::mean_edge_length(mv)) {}
+  Mesh lens;
+  kernels::MeshView mv;
+  std::array<double, 3> origin;
+  double voxel;
+};
+
 // A valid closed surface takes the pseudo-normal sign, anything else the winding number; where
 // both apply they must give the same grid, so the same surface to the bit.
 TEST(Reconstruct, SignMethodsAgreeOnAValidSurface) {
-  GenerateParams g;
-  g.triangles = 8000;
-  const Mesh lens = generate_orebody(g);
-  const kernels::MeshView mv = view(lens);
-  const std::array<double, 3> origin = kernels::face_bounding_box(mv).centre();
-  const double voxel = 0.9 * kernels::mean_edge_length(mv);
+  const LensGrid grid(8000);
+  const auto& [lens, mv, origin, voxel] = grid;
   const kernels::VertexCorners vc = kernels::build_vertex_corners(lens.tri, lens.num_vertices());
   const kernels::CornerTable ct = kernels::build_corner_table(lens.tri, vc);
   const kernels::PseudoNormals normals = kernels::build_pseudo_normals(mv, ct, vc);
@@ -133,12 +141,8 @@ TEST(Reconstruct, SignMethodsAgreeOnAValidSurface) {
 // the surface extracted from it is closed with either sign, also with voxels smaller than the
 // facets (where a face's grown box reaches leaves without a voxel in the band).
 TEST(Reconstruct, BandDistancesAreExactAndTheSurfaceCloses) {
-  GenerateParams g;
-  g.triangles = 20000;
-  const Mesh lens = generate_orebody(g);
-  const kernels::MeshView mv = view(lens);
-  const std::array<double, 3> origin = kernels::face_bounding_box(mv).centre();
-  const double voxel = 0.9 * kernels::mean_edge_length(mv);
+  const LensGrid grid(20000);
+  const auto& [lens, mv, origin, voxel] = grid;
   const kernels::DistanceBand b = kernels::band_distance(mv, origin, voxel, 2);
   ASSERT_GT(b.active_voxels, 1000u);
   EXPECT_LT(b.distance_evaluations, b.leaf_face_pairs * 64);  // the lower bounds prune

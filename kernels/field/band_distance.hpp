@@ -1,7 +1,7 @@
 // Exact narrow-band distance of a triangle soup on a sparse grid of 8^3 leaves, the first step of
 // Li et al. 2021 section 2.2 (the input resampled through a distance field) done without
 // OpenVDB's meshToVolume: that one flood-fills a polygon-index grid per thread and merges them,
-// 2.6-3.2 s for a million small faces here, while the band has only ~3 million voxels.
+// 2.6-3.2 s for a million small faces here, while their band has only 1.4 million voxels.
 //
 // Method: every face lists the leaves its box grown by the band meets; the (leaf, face) pairs are
 // sorted by leaf; each leaf then computes, on its own dense 8^3 block, the exact squared

@@ -3,7 +3,7 @@
 // stays behind this interface.
 //
 //   level_set_surface: a mesh resampled through a signed distance band: exact distances from
-//   band_distance.hpp (valid for any triangle soup; about 4x faster than OpenVDB's meshToVolume
+//   band_distance.hpp (valid for any triangle soup; about 3x faster than OpenVDB's meshToVolume
 //   on a million faces), signs from generalized winding numbers (robust to holes, non-manifold
 //   edges and self-intersections, where OpenVDB's own inside/outside flood fill needs a
 //   watertight mesh) or, for a valid closed surface, from the pseudo-normal at each voxel's
