@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <set>
 
 #include "engine/src/mesh_view.hpp"
@@ -179,4 +180,38 @@ TEST(Reconstruct, BandDistancesAreExactAndTheSurfaceCloses) {
     EXPECT_TRUE(c.manifold);
     EXPECT_EQ(c.components, 1u);
   }
+}
+
+// One large oblique face (a real wireframe's long sliver): its band is listed by the leaves near
+// its plane only, not the whole volume of its box, and every voxel nearer than the band is in it
+// with its exact distance.
+TEST(Reconstruct, LargeObliqueFaceListsOnlyLeavesNearItsPlane) {
+  Mesh m;
+  m.x = {500000.0, 500180.0, 500020.0}, m.y = {7000000.0, 7000030.0, 7000170.0}, m.z = {100.0, 250.0, 190.0};
+  m.tri = {0, 1, 2};
+  const kernels::MeshView mv = view(m);
+  const std::array<double, 3> origin{500090.3, 7000085.1, 175.7};
+  const double voxel = 1.0;
+  const kernels::DistanceBand b = kernels::band_distance(mv, origin, voxel, 2);
+  std::map<std::array<int32_t, 3>, std::size_t> leaf;
+  for (std::size_t l = 0; l < b.leaf.size(); ++l) leaf[b.leaf[l]] = l;
+  // The face's box spans about 23 x 22 x 19 = 9,600 leaves; those near its plane about 1,100.
+  EXPECT_LT(b.leaf_face_pairs, 2000u);
+  const auto P = [&](uint32_t v) { return std::array<double, 3>{m.x[v], m.y[v], m.z[v]}; };
+  std::size_t inside_band = 0, wrong = 0;
+  for (int i = -95; i <= 95; i += 3)
+    for (int j = -90; j <= 90; j += 3)
+      for (int k = -80; k <= 80; k += 1) {
+        const std::array<double, 3> q{origin[0] + i * voxel, origin[1] + j * voxel, origin[2] + k * voxel};
+        const double d = std::sqrt(kernels::closest_point_on_triangle(q, P(0), P(1), P(2)).dist2);
+        const auto fl = [](int v) { return v >= 0 ? v / 8 * 8 : -((-v + 7) / 8) * 8; };
+        const auto it = leaf.find({fl(i), fl(j), fl(k)});
+        const float v = it == leaf.end() ? std::numeric_limits<float>::infinity()
+                                         : b.value[it->second * kernels::kBandLeafVoxels +
+                                                   static_cast<std::size_t>((i - fl(i)) * 64 + (j - fl(j)) * 8 + (k - fl(k)))];
+        if (d < 2 * voxel) ++inside_band;
+        if (std::isfinite(v) != (d < 2 * voxel) || (std::isfinite(v) && std::fabs(v - d) > 1e-6)) ++wrong;
+      }
+  EXPECT_GT(inside_band, 1000u);
+  EXPECT_EQ(wrong, 0u);
 }

@@ -94,6 +94,19 @@ IndexFace index_face(const MeshView& m, uint32_t f, const std::array<double, 3>&
   return F;
 }
 
+// f(lx, ly, lz) for each leaf that the face's grown voxel box meets and that comes within the
+// band of the face's plane (a large oblique face would otherwise list the whole volume of its box).
+template <class F>
+void for_each_leaf(const IndexFace& face, double hw, F&& f) {
+  const double reach = 3.5 * (std::fabs(face.n[0]) + std::fabs(face.n[1]) + std::fabs(face.n[2])) + hw;
+  for (int64_t lx = floor_div8(face.vlo[0]); lx <= floor_div8(face.vhi[0]); ++lx)
+    for (int64_t ly = floor_div8(face.vlo[1]); ly <= floor_div8(face.vhi[1]); ++ly) {
+      const double hxy = face.n[0] * (8.0 * static_cast<double>(lx) + 3.5) + face.n[1] * (8.0 * static_cast<double>(ly) + 3.5) - face.nd;
+      for (int64_t lz = floor_div8(face.vlo[2]); lz <= floor_div8(face.vhi[2]); ++lz)
+        if (std::fabs(hxy + face.n[2] * (8.0 * static_cast<double>(lz) + 3.5)) <= reach) f(lx, ly, lz);
+    }
+}
+
 // Squared distance from the voxel centres of a row (x, y fixed, z varying) to one face: Ericson's
 // Voronoi-region closest point (kernels/geometry/closest_point.hpp) with the face's dot products
 // taken once and the query's two dot products updated along the row.
@@ -174,21 +187,21 @@ bool inside_of(const MeshView& m, const PseudoNormals& pn, uint32_t f, const P3&
 
 DistanceBand band_distance(const MeshView& m, const std::array<double, 3>& o, double voxel, int half_width,
                            const PseudoNormals* normals) {
-  assert(voxel > 0 && half_width >= 1);
+  assert(voxel > 0 && half_width >= 1);  // level_set_surface asks for 2 at least
   DistanceBand band;
   band.signed_by_normals = normals != nullptr;
   const std::size_t nf = m.num_faces();
   const double inv = 1.0 / voxel, hw = half_width, hw2 = hw * hw;
 
   // 1. (leaf, face) pairs: counted, then written in face order.
-  std::vector<uint32_t> count(nf + 1, 0);
+  std::vector<std::size_t> count(nf + 1, 0);
   parallel_blocks(nf, 16384, [&](std::size_t lo, std::size_t hi) {
     for (std::size_t f = lo; f < hi; ++f) {
       const IndexFace F = index_face(m, static_cast<uint32_t>(f), o, inv, hw);
       if (!F.ok) continue;
-      uint64_t n = 1;
-      for (int k = 0; k < 3; ++k) n *= static_cast<uint64_t>(floor_div8(F.vhi[k]) - floor_div8(F.vlo[k]) + 1);
-      count[f + 1] = static_cast<uint32_t>(n);
+      std::size_t n = 0;
+      for_each_leaf(F, hw, [&](int64_t, int64_t, int64_t) { ++n; });
+      count[f + 1] = n;
     }
   });
   for (std::size_t f = 0; f < nf; ++f) count[f + 1] += count[f];
@@ -198,10 +211,9 @@ DistanceBand band_distance(const MeshView& m, const std::array<double, 3>& o, do
       if (count[f + 1] == count[f]) continue;
       const IndexFace F = index_face(m, static_cast<uint32_t>(f), o, inv, hw);
       std::size_t at = count[f];
-      for (int64_t lx = floor_div8(F.vlo[0]); lx <= floor_div8(F.vhi[0]); ++lx)
-        for (int64_t ly = floor_div8(F.vlo[1]); ly <= floor_div8(F.vhi[1]); ++ly)
-          for (int64_t lz = floor_div8(F.vlo[2]); lz <= floor_div8(F.vhi[2]); ++lz)
-            pairs[at++] = {leaf_key(lx, ly, lz), static_cast<uint32_t>(f)};
+      for_each_leaf(F, hw, [&](int64_t lx, int64_t ly, int64_t lz) {
+        pairs[at++] = {leaf_key(lx, ly, lz), static_cast<uint32_t>(f)};
+      });
     }
   });
   count = {};

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <mutex>
 
 #include "kernels/core/parallel.hpp"
@@ -126,6 +127,9 @@ FieldSurface level_set_surface(const MeshView& m, const std::array<double, 3>& o
   init_openvdb();
   FieldSurface out;
   const auto t0 = Clock::now();
+  // Two voxels at least: the signs of the voxels beyond the band come from band voxels at
+  // least half_width - 1 voxels from the input (sign_inactive_voxels), which must exceed half a voxel.
+  half_width = std::max(half_width, 2);
   auto xform = openvdb::math::Transform::createLinearTransform(voxel);
   // The band's exact distances (and, for a valid closed surface, signs), leaf by leaf, become
   // the grid's leaves; voxels outside the band stay inactive at the background.
@@ -136,18 +140,18 @@ FieldSurface level_set_surface(const MeshView& m, const std::array<double, 3>& o
   openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(background);
   grid->setTransform(xform);
   {
-    std::vector<Leaf*> made(band.leaf.size(), nullptr);
+    std::vector<std::unique_ptr<Leaf>> made(band.leaf.size());
     parallel_blocks(made.size(), 64, [&](std::size_t lo, std::size_t hi) {
       for (std::size_t l = lo; l < hi; ++l) {
         const auto& c = band.leaf[l];
-        auto* leaf = new Leaf(openvdb::Coord(c[0], c[1], c[2]), background, false);
+        auto leaf = std::make_unique<Leaf>(openvdb::Coord(c[0], c[1], c[2]), background, false);
         const float* v = band.value.data() + l * kBandLeafVoxels;
         for (openvdb::Index i = 0; i < Leaf::SIZE; ++i)
           if (std::isfinite(v[i])) leaf->setValueOn(i, v[i]);
-        made[l] = leaf;
+        made[l] = std::move(leaf);
       }
     });
-    for (Leaf* leaf : made) grid->tree().addLeaf(leaf);  // the tree owns it now
+    for (auto& leaf : made) grid->tree().addLeaf(leaf.release());  // the tree owns it now
   }
   out.distance_s = since(t0);
   if (normals) {

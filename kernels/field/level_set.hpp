@@ -37,7 +37,8 @@ struct FieldSurface {
 };
 
 /// `origin`: the local frame's origin (the float grid works relative to it); `voxel`: grid
-/// spacing (model units); `half_width`: band half width in voxels. `normals`: the mesh's
+/// spacing (model units); `half_width`: band half width in voxels (2 at least: smaller is taken
+/// as 2). `normals`: the mesh's
 /// pseudo-normals where it is a closed, manifold, consistently oriented mesh free of
 /// self-intersections (exact sign at no extra query); null: generalized winding numbers, right
 /// for any triangle soup.
