@@ -53,10 +53,11 @@ std::array<double, 3> face_unit_normal(const Mesh& m, uint32_t a, uint32_t b, ui
   return l > 0 ? std::array<double, 3>{n[0] / l, n[1] / l, n[2] / l} : n;
 }
 
-double min_angle(const Mesh& m, std::size_t f) {
+// Smallest angle (degrees) of the triangle of vertices p[0], p[1], p[2].
+double min_angle(const Mesh& m, const std::array<uint32_t, 3>& p) {
   double best = 180;
   for (int k = 0; k < 3; ++k) {
-    const uint32_t a = m.tri[3 * f + k], b = m.tri[3 * f + (k + 1) % 3], c = m.tri[3 * f + (k + 2) % 3];
+    const uint32_t a = p[k], b = p[(k + 1) % 3], c = p[(k + 2) % 3];
     const double ux = m.x[b] - m.x[a], uy = m.y[b] - m.y[a], uz = m.z[b] - m.z[a];
     const double vx = m.x[c] - m.x[a], vy = m.y[c] - m.y[a], vz = m.z[c] - m.z[a];
     const double cx = uy * vz - uz * vy, cy = uz * vx - ux * vz, cz = ux * vy - uy * vx;
@@ -64,6 +65,7 @@ double min_angle(const Mesh& m, std::size_t f) {
   }
   return best;
 }
+double min_angle(const Mesh& m, std::size_t f) { return min_angle(m, {m.tri[3 * f], m.tri[3 * f + 1], m.tri[3 * f + 2]}); }
 
 // Sample points of a mesh: its vertices and face centroids.
 void samples(const Mesh& m, std::vector<double>& x, std::vector<double>& y, std::vector<double>& z) {
@@ -376,12 +378,7 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
         auto dotn = [](const std::array<double, 3>& u, const std::array<double, 3>& w) { return u[0] * w[0] + u[1] * w[1] + u[2] * w[2]; };
         if (dotn(n1, n2) < 0.985 || dotn(m1, m2) < 0.985 || dotn(m1, n1) < 0.985) continue;
         // Never worse triangles: the smallest angle of the pair may not shrink.
-        auto tri_min_angle = [&](uint32_t p0, uint32_t p1, uint32_t p2) {
-          Mesh t;
-          t.x = {m.x[p0], m.x[p1], m.x[p2]}, t.y = {m.y[p0], m.y[p1], m.y[p2]}, t.z = {m.z[p0], m.z[p1], m.z[p2]};
-          t.tri = {0, 1, 2};
-          return min_angle(t, 0);
-        };
+        auto tri_min_angle = [&](uint32_t p0, uint32_t p1, uint32_t p2) { return min_angle(m, {p0, p1, p2}); };
         if (std::min(tri_min_angle(a, b, e), tri_min_angle(e, d, a)) < std::min(tri_min_angle(a, b, d), tri_min_angle(e, d, b)))
           continue;
         if (flip_edge(em, c)) {

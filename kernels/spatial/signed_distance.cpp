@@ -86,13 +86,4 @@ void signed_distances(const MeshView& mesh, const Scene& scene, const PseudoNorm
   });
 }
 
-void inside_by_pseudo_normals(const MeshView& mesh, const Scene& scene, const PseudoNormals& normals,
-                              const std::array<double, 3>& origin, double reach, std::span<const double> x,
-                              std::span<const double> y, std::span<const double> z, std::span<uint8_t> inside) {
-  std::vector<double> wx(x.size()), wy(x.size()), wz(x.size()), d(x.size());
-  for (std::size_t i = 0; i < x.size(); ++i) wx[i] = x[i] + origin[0], wy[i] = y[i] + origin[1], wz[i] = z[i] + origin[2];
-  signed_distances(mesh, scene, normals, wx, wy, wz, d, reach);
-  for (std::size_t i = 0; i < d.size(); ++i) inside[i] = d[i] <= 0 ? 1 : 0;
-}
-
 }  // namespace lode::kernels

@@ -45,12 +45,4 @@ void signed_distances(const MeshView& mesh, const Scene& scene, const PseudoNorm
                       std::span<const double> x, std::span<const double> y, std::span<const double> z,
                       std::span<double> out, double reach = std::numeric_limits<double>::infinity());
 
-/// Inside (1) or outside (0) of points given in a local frame (world = local + origin), from the
-/// sign of their signed distance (`reach` as above); a point on the surface counts as inside, as
-/// a winding number of exactly 1/2 does. The form of kernels::level_set_surface's inside test
-/// for a closed, manifold, consistently oriented surface free of self-intersections.
-void inside_by_pseudo_normals(const MeshView& mesh, const Scene& scene, const PseudoNormals& normals,
-                              const std::array<double, 3>& origin, double reach, std::span<const double> x,
-                              std::span<const double> y, std::span<const double> z, std::span<uint8_t> inside);
-
 }  // namespace lode::kernels
