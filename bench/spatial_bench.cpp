@@ -6,6 +6,7 @@
 
 #include "support/bench_support.hpp"
 #include "engine/src/mesh_view.hpp"
+#include "kernels/geometry/measures.hpp"
 #include "kernels/spatial/scene.hpp"
 #include "kernels/spatial/self_intersection.hpp"
 
@@ -62,6 +63,28 @@ static void BM_ClosestPointsBounded(benchmark::State& state) {
   state.counters["queries/s"] = benchmark::Counter(static_cast<double>(q.x.size()), benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_ClosestPointsBounded)->Apply(bench::sizes)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Queries on the surface's samples (vertices and face centroids, 1.5 per face, moved a hundredth
+// of an edge off it) searched within a tenth of an edge: the reconstruct report's Hausdorff
+// passes and the remesh's projections.
+static void BM_ClosestPointsNearSurface(benchmark::State& state) {
+  const Mesh& m = bench::orebody(static_cast<std::size_t>(state.range(0)));
+  const Scene scene(view(m));
+  const double edge = kernels::mean_edge_length(view(m));
+  std::vector<double> x(m.x.begin(), m.x.end()), y(m.y.begin(), m.y.end()), z(m.z.begin(), m.z.end());
+  for (std::size_t f = 0; f < m.num_faces(); ++f) {
+    const uint32_t a = m.tri[3 * f], b = m.tri[3 * f + 1], c = m.tri[3 * f + 2];
+    x.push_back((m.x[a] + m.x[b] + m.x[c]) / 3), y.push_back((m.y[a] + m.y[b] + m.y[c]) / 3);
+    z.push_back((m.z[a] + m.z[b] + m.z[c]) / 3 + 0.01 * edge);
+  }
+  std::vector<SurfacePoint> out(x.size());
+  for (auto _ : state) {
+    closest_points_reach_first(scene, view(m), x, y, z, out, 0.1 * edge);
+    benchmark::ClobberMemory();
+  }
+  state.counters["queries/s"] = benchmark::Counter(static_cast<double>(x.size()), benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_ClosestPointsNearSurface)->Apply(bench::sizes)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 static void ray_hits(benchmark::State& state, SceneBuild build) {
   const Mesh& m = bench::orebody(static_cast<std::size_t>(state.range(0)));

@@ -108,7 +108,7 @@ TEST(Scene, MaxDistanceLeavesFarQueriesUnmatched) {
 
 // A search within a short reach first, then within the caller's bound, answers exactly as one
 // search within that bound: the points nearer than the reach, between it and the bound, and
-// beyond the bound (unmatched) alike.
+// beyond the bound (unmatched) alike; the same for distances alone.
 TEST(Scene, ReachFirstAnswersLikeOneSearch) {
   const Mesh m = generate_orebody({.seed = 9, .triangles = 6000});
   const MeshView mv = view(m);
@@ -143,6 +143,23 @@ TEST(Scene, ReachFirstAnswersLikeOneSearch) {
       (one[i].distance <= 0.1 * edge ? near : between) += 1;
     }
     EXPECT_GT(between, 0u);
+    // Distances alone: the nearest face's exact distance (every face tried, for a sample), and
+    // infinity where closest_points has no answer.
+    std::vector<double> dist(x.size());
+    closest_distances_reach_first(scene, mv, x, y, z, dist, 0.1 * edge, o);
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      ASSERT_EQ(std::isinf(dist[i]), one[i].where == Location::none) << i;
+      if (i % 10 != 0) continue;
+      double best = std::numeric_limits<double>::infinity();
+      const std::array<double, 3> q{x[i], y[i], z[i]};
+      for (std::size_t f = 0; f < m.num_faces(); ++f) {
+        const auto P = [&](uint32_t v) { return std::array<double, 3>{m.x[v], m.y[v], m.z[v]}; };
+        best = std::min(best, closest_point_on_triangle(q, P(m.tri[3 * f]), P(m.tri[3 * f + 1]), P(m.tri[3 * f + 2])).dist2);
+      }
+      if (std::sqrt(best) <= bound) {
+        EXPECT_EQ(dist[i], std::sqrt(best)) << i;
+      }
+    }
     if (std::isfinite(bound)) {
       EXPECT_GT(none, 0u);
     } else {

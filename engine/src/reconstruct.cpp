@@ -486,8 +486,9 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     const Scene out_scene(view(m));
     std::vector<double> x, y, z;
     samples(input, x, y, z);
-    std::vector<SurfacePoint> a(x.size());
-    closest_points_reach_first(out_scene, view(m), x, y, z, a, 0.1 * p.edge);
+    // Distances only (no point to classify): a double per sample.
+    std::vector<double> a(x.size());
+    closest_distances_reach_first(out_scene, view(m), x, y, z, a, 0.1 * p.edge);
     // Distance of each sample to the nearest feature line, to report the error away from them.
     auto far_from_features = [&](const std::vector<double>& qx, const std::vector<double>& qy, const std::vector<double>& qz) {
       std::vector<uint8_t> far(qx.size(), 1);
@@ -501,18 +502,18 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     const auto far_a = far_from_features(x, y, z);
     double sum = 0;
     for (std::size_t i = 0; i < a.size(); ++i) {
-      rep.hausdorff_input_to_output = std::max(rep.hausdorff_input_to_output, a[i].distance);
-      if (far_a[i]) rep.hausdorff_away_from_features = std::max(rep.hausdorff_away_from_features, a[i].distance);
-      sum += a[i].distance;
+      rep.hausdorff_input_to_output = std::max(rep.hausdorff_input_to_output, a[i]);
+      if (far_a[i]) rep.hausdorff_away_from_features = std::max(rep.hausdorff_away_from_features, a[i]);
+      sum += a[i];
     }
     samples(m, x, y, z);
-    std::vector<SurfacePoint> b(x.size());
-    closest_points_reach_first(target, in, x, y, z, b, 0.1 * p.edge);
+    std::vector<double> b(x.size());
+    closest_distances_reach_first(target, in, x, y, z, b, 0.1 * p.edge);
     const auto far_b = far_from_features(x, y, z);
     for (std::size_t i = 0; i < b.size(); ++i) {
-      rep.hausdorff_output_to_input = std::max(rep.hausdorff_output_to_input, b[i].distance);
-      if (far_b[i]) rep.hausdorff_away_from_features = std::max(rep.hausdorff_away_from_features, b[i].distance);
-      sum += b[i].distance;
+      rep.hausdorff_output_to_input = std::max(rep.hausdorff_output_to_input, b[i]);
+      if (far_b[i]) rep.hausdorff_away_from_features = std::max(rep.hausdorff_away_from_features, b[i]);
+      sum += b[i];
     }
     rep.hausdorff = std::max(rep.hausdorff_input_to_output, rep.hausdorff_output_to_input);
     rep.mean_distance = sum / static_cast<double>(a.size() + b.size());

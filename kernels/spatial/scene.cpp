@@ -515,19 +515,24 @@ std::vector<uint32_t> morton_order(std::span<const double> x, std::span<const do
 
 }  // namespace
 
-void Scene::closest_points(const MeshView& mesh, std::span<const double> x, std::span<const double> y,
-                           std::span<const double> z, std::span<SurfacePoint> out, const QueryOptions& options) const {
-  const Impl& s = *impl_;
+namespace {
+
+// The nearest face of every query within options.max_distance, found in Morton order of the
+// queries; done(i, state) receives each query's answer (state.best_face == kNoFace: none).
+template <class Done>
+void nearest_faces(const Scene::Impl& s, const MeshView& mesh, std::span<const double> x, std::span<const double> y,
+                   std::span<const double> z, const QueryOptions& options, Done&& done) {
   const std::vector<uint32_t> order =
       x.size() >= kMortonBatch && x.size() <= std::numeric_limits<uint32_t>::max() ? morton_order(x, y, z) : std::vector<uint32_t>{};
   parallel_blocks(x.size(), 64, [&](std::size_t lo, std::size_t hi) {
     RTCPointQueryContext context;
     for (std::size_t j = lo; j < hi; ++j) {
       const std::size_t i = order.empty() ? j : order[j];
-      SurfacePoint& sp = out[i];
-      sp = SurfacePoint{};
-      if (s.num_faces == 0) continue;
       PointQueryState st{&s, false, &mesh, {x[i], y[i], z[i]}, std::numeric_limits<double>::infinity(), kNoFace, {}, s.radius_pad};
+      if (s.num_faces == 0) {
+        done(i, st);
+        continue;
+      }
       RTCPointQuery q;
       q.x = static_cast<float>(x[i] - s.origin[0]);
       q.y = static_cast<float>(y[i] - s.origin[1]);
@@ -550,15 +555,32 @@ void Scene::closest_points(const MeshView& mesh, std::span<const double> x, std:
       }
       rtcInitPointQueryContext(&context);
       rtcPointQuery(s.scene, &q, &context, point_query_callback, &st);
-      if (st.best_face == kNoFace) continue;
-      const double d = std::sqrt(st.best_d2);
-      if (d > options.max_distance) continue;
-      sp.bary = {st.best.b0, st.best.b1, st.best.b2};
-      sp.point = {st.best.px, st.best.py, st.best.pz};
-      classify_surface_point(mesh, st.best_face, options.rel_tolerance, sp);
-      const double dx = sp.point[0] - x[i], dy = sp.point[1] - y[i], dz = sp.point[2] - z[i];
-      sp.distance = std::sqrt(dx * dx + dy * dy + dz * dz);
+      if (st.best_face != kNoFace && std::sqrt(st.best_d2) > options.max_distance) st.best_face = kNoFace;
+      done(i, st);
     }
+  });
+}
+
+}  // namespace
+
+void Scene::closest_points(const MeshView& mesh, std::span<const double> x, std::span<const double> y,
+                           std::span<const double> z, std::span<SurfacePoint> out, const QueryOptions& options) const {
+  nearest_faces(*impl_, mesh, x, y, z, options, [&](std::size_t i, const PointQueryState& st) {
+    SurfacePoint& sp = out[i];
+    sp = SurfacePoint{};
+    if (st.best_face == kNoFace) return;
+    sp.bary = {st.best.b0, st.best.b1, st.best.b2};
+    sp.point = {st.best.px, st.best.py, st.best.pz};
+    classify_surface_point(mesh, st.best_face, options.rel_tolerance, sp);
+    const double dx = sp.point[0] - x[i], dy = sp.point[1] - y[i], dz = sp.point[2] - z[i];
+    sp.distance = std::sqrt(dx * dx + dy * dy + dz * dz);
+  });
+}
+
+void Scene::closest_distances(const MeshView& mesh, std::span<const double> x, std::span<const double> y,
+                              std::span<const double> z, std::span<double> out, const QueryOptions& options) const {
+  nearest_faces(*impl_, mesh, x, y, z, options, [&](std::size_t i, const PointQueryState& st) {
+    out[i] = st.best_face == kNoFace ? std::numeric_limits<double>::infinity() : std::sqrt(st.best_d2);
   });
 }
 
@@ -641,6 +663,24 @@ void Scene::ray_hits(const MeshView& mesh, std::span<const double> x, std::span<
       sp.distance = std::sqrt(dx * dx + dy * dy + dz * dz);
     }
   });
+}
+
+void closest_distances_reach_first(const Scene& scene, const MeshView& mesh, std::span<const double> x,
+                                   std::span<const double> y, std::span<const double> z, std::span<double> out,
+                                   double reach, QueryOptions options) {
+  const double bound = options.max_distance;
+  options.max_distance = std::min(reach, bound);
+  scene.closest_distances(mesh, x, y, z, out, options);
+  if (!(options.max_distance < bound)) return;
+  std::vector<uint32_t> beyond;
+  for (std::size_t i = 0; i < out.size(); ++i)
+    if (std::isinf(out[i])) beyond.push_back(static_cast<uint32_t>(i));
+  if (beyond.empty()) return;
+  std::vector<double> bx(beyond.size()), by(beyond.size()), bz(beyond.size()), again(beyond.size());
+  for (std::size_t k = 0; k < beyond.size(); ++k) bx[k] = x[beyond[k]], by[k] = y[beyond[k]], bz[k] = z[beyond[k]];
+  options.max_distance = bound;
+  scene.closest_distances(mesh, bx, by, bz, again, options);
+  for (std::size_t k = 0; k < beyond.size(); ++k) out[beyond[k]] = again[k];
 }
 
 void closest_points_reach_first(const Scene& scene, const MeshView& mesh, std::span<const double> x,

@@ -81,6 +81,12 @@ class Scene {
   /// answer is the same whatever the order.
   void closest_points(const MeshView& mesh, std::span<const double> x, std::span<const double> y,
                       std::span<const double> z, std::span<SurfacePoint> out, const QueryOptions& options = {}) const;
+  /// The distance of each query point to the mesh -> out[i] (infinity beyond
+  /// options.max_distance): the nearest face's exact distance in double, as closest_points finds
+  /// it, without the point's classification (so without its snapping to a vertex or an edge),
+  /// for measures over many samples (a double each instead of a SurfacePoint's 72 bytes).
+  void closest_distances(const MeshView& mesh, std::span<const double> x, std::span<const double> y,
+                         std::span<const double> z, std::span<double> out, const QueryOptions& options = {}) const;
 
   /// Nearest hit along direction d from each query point (both senses by default) -> out[i];
   /// Location::none when nothing is hit. `distance` is the distance along the ray.
@@ -119,6 +125,11 @@ class Scene {
 void closest_points_reach_first(const Scene& scene, const MeshView& mesh, std::span<const double> x,
                                 std::span<const double> y, std::span<const double> z, std::span<SurfacePoint> out,
                                 double reach, QueryOptions options = {});
+
+/// closest_distances searched within `reach` first, then within options.max_distance.
+void closest_distances_reach_first(const Scene& scene, const MeshView& mesh, std::span<const double> x,
+                                   std::span<const double> y, std::span<const double> z, std::span<double> out,
+                                   double reach, QueryOptions options = {});
 
 /// Classifies a barycentric point on face f as vertex, edge or face within the relative
 /// tolerance, snapping the weights and recomputing the point in double from the vertices.
