@@ -352,6 +352,10 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     }
     EditMesh em{m.x, m.y, m.z, m.tri, ct};
     const std::vector<double> x0 = m.x, y0 = m.y, z0 = m.z;  // the level set's own positions
+    // Each pass's smoothed positions and projections, kept across passes (~90 MB at 1M faces,
+    // whose first touch is not free).
+    std::vector<double> nx(free.size()), ny(free.size()), nz(free.size());
+    std::vector<SurfacePoint> proj(free.size());
     for (int it = 0; it < p.relax_iterations; ++it) {
       // Flips toward valence 6 between nearly coplanar faces (never across a crease).
       std::vector<uint32_t> valence(m.num_vertices(), 0);
@@ -388,7 +392,6 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
       }
       // Tangential smoothing, then projection onto the input.
       // (Each vertex reads only the current positions: in parallel, the same numbers.)
-      std::vector<double> nx(free.size()), ny(free.size()), nz(free.size());
       parallel_blocks(free.size(), 4096, [&](std::size_t lo, std::size_t hi) {
         std::vector<uint32_t> ring;
         for (std::size_t i = lo; i < hi; ++i) {
@@ -420,7 +423,6 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
       // Most smoothed positions lie within a fraction of a voxel of the input: searched that
       // close first (the same answers, ~30% faster).
       const double near_reach = 0.1 * rep.voxel;
-      std::vector<SurfacePoint> proj(free.size());
       if (region_scene.empty()) {
         closest_points_reach_first(target, in, nx, ny, nz, proj, near_reach, reach);
       } else {

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 
+#include "kernels/core/huge_page_allocator.hpp"
 #include "kernels/core/parallel.hpp"
 #include "kernels/geometry/closest_point.hpp"
 #include "kernels/topology/corner_table.hpp"
@@ -194,7 +195,9 @@ DistanceBand band_distance(const MeshView& m, const std::array<double, 3>& o, do
   const double inv = 1.0 / voxel, hw = half_width, hw2 = hw * hw;
 
   // 1. (leaf, face) pairs: counted, then written in face order.
-  std::vector<std::size_t> count(nf + 1, 0);
+  // Large, short-lived and written whole: on huge pages (4 KiB first-touch faults cost several
+  // microseconds each on this VM).
+  std::vector<std::size_t, HugePageAllocator<std::size_t>> count(nf + 1, 0);
   parallel_blocks(nf, 16384, [&](std::size_t lo, std::size_t hi) {
     for (std::size_t f = lo; f < hi; ++f) {
       const IndexFace F = index_face(m, static_cast<uint32_t>(f), o, inv, hw);
@@ -205,7 +208,7 @@ DistanceBand band_distance(const MeshView& m, const std::array<double, 3>& o, do
     }
   });
   for (std::size_t f = 0; f < nf; ++f) count[f + 1] += count[f];
-  std::vector<Pair> pairs(count[nf]);
+  std::vector<Pair, HugePageAllocator<Pair>> pairs(count[nf]);
   parallel_blocks(nf, 16384, [&](std::size_t lo, std::size_t hi) {
     for (std::size_t f = lo; f < hi; ++f) {
       if (count[f + 1] == count[f]) continue;
