@@ -9,6 +9,7 @@
 
 #include "engine/src/mesh_view.hpp"
 #include "engine/src/stage_clock.hpp"
+#include "kernels/core/huge_page_allocator.hpp"
 #include "kernels/core/parallel.hpp"
 #include "kernels/edit/edit_mesh.hpp"
 #include "kernels/field/level_set.hpp"
@@ -68,7 +69,10 @@ double min_angle(const Mesh& m, const std::array<uint32_t, 3>& p) {
 double min_angle(const Mesh& m, std::size_t f) { return min_angle(m, {m.tri[3 * f], m.tri[3 * f + 1], m.tri[3 * f + 2]}); }
 
 // Sample points of a mesh: its vertices and face centroids.
-void samples(const Mesh& m, std::vector<double>& x, std::vector<double>& y, std::vector<double>& z) {
+// Written whole and dropped after the report: on huge pages (first-touch faults of 4 KiB pages
+// are dear on the project's VM).
+using Samples = std::vector<double, kernels::HugePageAllocator<double>>;
+void samples(const Mesh& m, Samples& x, Samples& y, Samples& z) {
   const std::size_t nv = m.num_vertices(), nf = m.num_faces();
   x.resize(nv + nf), y.resize(nv + nf), z.resize(nv + nf);
   std::copy(m.x.begin(), m.x.end(), x.begin()), std::copy(m.y.begin(), m.y.end(), y.begin());
@@ -486,13 +490,13 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
   // 4. Report.
   {
     const Scene out_scene(view(m));
-    std::vector<double> x, y, z;
+    Samples x, y, z;
     samples(input, x, y, z);
     // Distances only (no point to classify): a double per sample.
-    std::vector<double> a(x.size());
+    Samples a(x.size());
     closest_distances_reach_first(out_scene, view(m), x, y, z, a, 0.1 * p.edge);
     // Distance of each sample to the nearest feature line, to report the error away from them.
-    auto far_from_features = [&](const std::vector<double>& qx, const std::vector<double>& qy, const std::vector<double>& qz) {
+    auto far_from_features = [&](const Samples& qx, const Samples& qy, const Samples& qz) {
       std::vector<uint8_t> far(qx.size(), 1);
       if (segments.size() == 0) return far;
       parallel_blocks(qx.size(), 8192, [&](std::size_t lo, std::size_t hi) {
@@ -509,7 +513,7 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
       sum += a[i];
     }
     samples(m, x, y, z);
-    std::vector<double> b(x.size());
+    Samples b(x.size());
     closest_distances_reach_first(target, in, x, y, z, b, 0.1 * p.edge);
     const auto far_b = far_from_features(x, y, z);
     for (std::size_t i = 0; i < b.size(); ++i) {
