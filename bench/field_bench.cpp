@@ -38,11 +38,10 @@ static void BM_BandDistance(benchmark::State& state) {
   const kernels::MeshView mv = view(m);
   const double voxel = kernels::mean_edge_length(mv) / 1.1;
   const kernels::Box3 box = kernels::face_bounding_box(mv);
+  const kernels::VertexCorners vc = kernels::build_vertex_corners(m.tri, m.num_vertices());
+  const kernels::CornerTable ct = kernels::build_corner_table(m.tri, vc);  // outlives the normals' view of it
   kernels::PseudoNormals normals;
-  if (state.range(1) != 0) {
-    const kernels::VertexCorners vc = kernels::build_vertex_corners(m.tri, m.num_vertices());
-    normals = kernels::build_pseudo_normals(mv, kernels::build_corner_table(m.tri, vc), vc);
-  }
+  if (state.range(1) != 0) normals = kernels::build_pseudo_normals(mv, ct, vc);
   kernels::DistanceBand b;
   for (auto _ : state) b = kernels::band_distance(mv, box.centre(), voxel, 2, state.range(1) != 0 ? &normals : nullptr);
   state.counters["leaves"] = static_cast<double>(b.leaf.size());

@@ -22,7 +22,7 @@ PseudoNormals build_pseudo_normals(const MeshView& mesh, const CornerTable& ct, 
   PseudoNormals n;
   n.face.assign(nf, Vec3d{0, 0, 0});
   n.vertex.assign(nv, Vec3d{0, 0, 0});
-  n.opp = ct.opp;
+  n.opp = ct.opp;  // a view: no copy
   parallel_blocks(nf, 16384, [&](std::size_t lo, std::size_t hi) {
     for (std::size_t f = lo; f < hi; ++f) {
       const Vec3d a = position(mesh, mesh.tri[3 * f]), b = position(mesh, mesh.tri[3 * f + 1]),

@@ -17,6 +17,7 @@
 #include <span>
 #include <vector>
 
+#include "kernels/core/huge_page_allocator.hpp"
 #include "kernels/core/mesh_view.hpp"
 #include "kernels/geometry/vec3.hpp"
 #include "kernels/spatial/scene.hpp"
@@ -24,14 +25,15 @@
 
 namespace lode::kernels {
 
-/// The normals the sign test needs, built once per surface.
+/// The normals the sign test needs, built once per surface. Short-lived and written whole, so
+/// on huge pages; `opp` is a view of the corner table's (which must outlive the normals).
 struct PseudoNormals {
-  std::vector<Vec3d> face;    ///< unit normal per face (zero for degenerate faces)
-  std::vector<Vec3d> vertex;  ///< angle-weighted sum of incident unit face normals (not normalised)
-  std::vector<uint32_t> opp;  ///< the corner table's opp: the face across each edge
+  std::vector<Vec3d, HugePageAllocator<Vec3d>> face;    ///< unit normal per face (zero for degenerate faces)
+  std::vector<Vec3d, HugePageAllocator<Vec3d>> vertex;  ///< angle-weighted sum of incident unit face normals (not normalised)
+  std::span<const uint32_t> opp;  ///< the corner table's opp: the face across each edge
 };
 
-/// Pseudo-normals of `mesh` (orient it consistently first, kernels::orient_consistently, when
+/// Pseudo-normals of `mesh`, viewing `ct.opp` (orient it consistently first, kernels::orient_consistently, when
 /// its faces may be in mixed order: across a flipped edge the face normal alone decides).
 /// Deterministic: per-vertex sums run over each vertex's corners in increasing order.
 PseudoNormals build_pseudo_normals(const MeshView& mesh, const CornerTable& ct, const VertexCorners& vc);
