@@ -18,6 +18,7 @@
 #include "kernels/spatial/signed_distance.hpp"
 #include "kernels/topology/corner_table.hpp"
 #include "lode/check.hpp"
+#include "lode/error.hpp"
 #include "lode/generate.hpp"
 #include "lode/io.hpp"
 #include "lode/reconstruct.hpp"
@@ -214,4 +215,47 @@ TEST(Reconstruct, LargeObliqueFaceListsOnlyLeavesNearItsPlane) {
       }
   EXPECT_GT(inside_band, 1000u);
   EXPECT_EQ(wrong, 0u);
+}
+
+// Soups the band must survive: a lone open triangle, a box with a zero-area face, a repeated
+// face and a long sliver added, at mine coordinates. Each either reconstructs into a closed
+// manifold with finite coordinates or is refused with InvalidInput; none crashes.
+TEST(Reconstruct, DefectiveSoupsCloseOrAreRefused) {
+  std::vector<Mesh> soups;
+  {
+    Mesh t;
+    t.x = {500000.0, 500040.0, 500010.0}, t.y = {7000000.0, 7000005.0, 7000035.0}, t.z = {100.0, 104.0, 98.0};
+    t.tri = {0, 1, 2};
+    soups.push_back(t);
+  }
+  {
+    Mesh b = test::make_box(500000.0, 7000000.0, 100.0, 500030.0, 7000020.0, 112.0);
+    const uint32_t n = static_cast<uint32_t>(b.num_vertices());
+    b.x.push_back(0.5 * (b.x[0] + b.x[1])), b.y.push_back(0.5 * (b.y[0] + b.y[1])), b.z.push_back(0.5 * (b.z[0] + b.z[1]));
+    b.tri.insert(b.tri.end(), {0, 1, n});                                // zero area
+    b.tri.insert(b.tri.end(), {b.tri[3], b.tri[4], b.tri[5]});           // repeated face
+    b.x.push_back(500060.0), b.y.push_back(7000001.0), b.z.push_back(106.0);
+    b.tri.insert(b.tri.end(), {0, 1, n + 1});                            // a long sliver sticking out
+    soups.push_back(b);
+  }
+  std::size_t reconstructed = 0;
+  for (std::size_t i = 0; i < soups.size(); ++i) {
+    ReconstructParams p;
+    p.edge = 2.0;
+    try {
+      const ReconstructResult r = reconstruct(soups[i], p);
+      ++reconstructed;
+      ASSERT_GT(r.mesh.num_faces(), 0u) << i;
+      for (std::size_t v = 0; v < r.mesh.num_vertices(); ++v)
+        ASSERT_TRUE(std::isfinite(r.mesh.x[v]) && std::isfinite(r.mesh.y[v]) && std::isfinite(r.mesh.z[v])) << i;
+      const CheckReport c = check(r.mesh);
+      EXPECT_TRUE(c.closed) << i;
+      EXPECT_TRUE(c.manifold) << i;
+      EXPECT_NE(r.report.sign_method.find("winding"), std::string::npos) << i;
+    } catch (const InvalidInput& e) {
+      EXPECT_NE(std::string(e.what()).find("reconstruct"), std::string::npos) << i << ": " << e.what();
+      EXPECT_EQ(i, 0u) << "the defective box is closed enough to rebuild: " << e.what();
+    }
+  }
+  EXPECT_GE(reconstructed, 1u);
 }

@@ -665,41 +665,45 @@ void Scene::ray_hits(const MeshView& mesh, std::span<const double> x, std::span<
   });
 }
 
-void closest_distances_reach_first(const Scene& scene, const MeshView& mesh, std::span<const double> x,
-                                   std::span<const double> y, std::span<const double> z, std::span<double> out,
-                                   double reach, QueryOptions options) {
+namespace {
+
+// A search within `reach` (capped at the caller's bound), then within the bound for the queries
+// it left unanswered (missing(out[i])); `search` is the Scene query to run.
+template <class T, class Missing>
+void reach_first(const Scene& scene, const MeshView& mesh, std::span<const double> x, std::span<const double> y,
+                 std::span<const double> z, std::span<T> out, double reach, QueryOptions options,
+                 void (Scene::*search)(const MeshView&, std::span<const double>, std::span<const double>,
+                                       std::span<const double>, std::span<T>, const QueryOptions&) const,
+                 Missing&& missing) {
   const double bound = options.max_distance;
   options.max_distance = std::min(reach, bound);
-  scene.closest_distances(mesh, x, y, z, out, options);
+  (scene.*search)(mesh, x, y, z, out, options);
   if (!(options.max_distance < bound)) return;
   std::vector<uint32_t> beyond;
   for (std::size_t i = 0; i < out.size(); ++i)
-    if (std::isinf(out[i])) beyond.push_back(static_cast<uint32_t>(i));
+    if (missing(out[i])) beyond.push_back(static_cast<uint32_t>(i));
   if (beyond.empty()) return;
-  std::vector<double> bx(beyond.size()), by(beyond.size()), bz(beyond.size()), again(beyond.size());
+  std::vector<double> bx(beyond.size()), by(beyond.size()), bz(beyond.size());
   for (std::size_t k = 0; k < beyond.size(); ++k) bx[k] = x[beyond[k]], by[k] = y[beyond[k]], bz[k] = z[beyond[k]];
+  std::vector<T> again(beyond.size());
   options.max_distance = bound;
-  scene.closest_distances(mesh, bx, by, bz, again, options);
+  (scene.*search)(mesh, bx, by, bz, again, options);
   for (std::size_t k = 0; k < beyond.size(); ++k) out[beyond[k]] = again[k];
+}
+
+}  // namespace
+
+void closest_distances_reach_first(const Scene& scene, const MeshView& mesh, std::span<const double> x,
+                                   std::span<const double> y, std::span<const double> z, std::span<double> out,
+                                   double reach, QueryOptions options) {
+  reach_first(scene, mesh, x, y, z, out, reach, options, &Scene::closest_distances, [](double d) { return std::isinf(d); });
 }
 
 void closest_points_reach_first(const Scene& scene, const MeshView& mesh, std::span<const double> x,
                                 std::span<const double> y, std::span<const double> z, std::span<SurfacePoint> out,
                                 double reach, QueryOptions options) {
-  const double bound = options.max_distance;
-  options.max_distance = std::min(reach, bound);
-  scene.closest_points(mesh, x, y, z, out, options);
-  if (!(options.max_distance < bound)) return;
-  std::vector<uint32_t> beyond;
-  for (std::size_t i = 0; i < out.size(); ++i)
-    if (out[i].where == Location::none) beyond.push_back(static_cast<uint32_t>(i));
-  if (beyond.empty()) return;
-  std::vector<double> bx(beyond.size()), by(beyond.size()), bz(beyond.size());
-  for (std::size_t k = 0; k < beyond.size(); ++k) bx[k] = x[beyond[k]], by[k] = y[beyond[k]], bz[k] = z[beyond[k]];
-  std::vector<SurfacePoint> again(beyond.size());
-  options.max_distance = bound;
-  scene.closest_points(mesh, bx, by, bz, again, options);
-  for (std::size_t k = 0; k < beyond.size(); ++k) out[beyond[k]] = again[k];
+  reach_first(scene, mesh, x, y, z, out, reach, options, &Scene::closest_points,
+              [](const SurfacePoint& sp) { return sp.where == Location::none; });
 }
 
 }  // namespace lode::kernels
