@@ -356,10 +356,10 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     }
     EditMesh em{m.x, m.y, m.z, m.tri, ct};
     const std::vector<double> x0 = m.x, y0 = m.y, z0 = m.z;  // the level set's own positions
-    // Each pass's smoothed positions and projections, kept across passes (~90 MB at 1M faces,
-    // whose first touch is not free).
-    std::vector<double> nx(free.size()), ny(free.size()), nz(free.size());
-    std::vector<SurfacePoint> proj(free.size());
+    // Each pass's smoothed positions and projections, kept across passes and on huge pages
+    // (~90 MB at 1M faces, whose first touch in 4 KiB pages took ~0.1 s).
+    Samples nx(free.size()), ny(free.size()), nz(free.size());
+    std::vector<SurfacePoint, kernels::HugePageAllocator<SurfacePoint>> proj(free.size());
     for (int it = 0; it < p.relax_iterations; ++it) {
       // Flips toward valence 6 between nearly coplanar faces (never across a crease).
       std::vector<uint32_t> valence(m.num_vertices(), 0);
