@@ -142,10 +142,11 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
         "once per connected region of farther voxels in each 8^3 leaf";
   }
   clock.stage("input", 0.1);
-  // A band of two voxels each side: the extraction needs one, the second keeps far voxels (whose
-  // sign is shared, see level_set_surface) in each leaf; three gave the same surface with half
-  // as many voxels again to fill.
-  FieldSurface fs = level_set_surface(in, origin, rep.voxel, 2, valid_closed ? &normals : nullptr);
+  // A band of 1.75 voxels each side: every cell the surface crosses has its corners within
+  // sqrt(3) voxels of it, so exact, and the voxels beyond one voxel still share their signs in
+  // each leaf (see level_set_surface). 2 and 3 gave the same surface with more voxels to fill
+  // (2: the same bytes on the 1M lens and on Babbitt, 0.09 s more at 1M).
+  FieldSurface fs = level_set_surface(in, origin, rep.voxel, 1.75, valid_closed ? &normals : nullptr);
   rep.active_voxels = fs.active_voxels;
   rep.inside_voxels = fs.inside_voxels;
   rep.winding_evaluations = fs.winding_evaluations;

@@ -186,9 +186,9 @@ bool inside_of(const MeshView& m, const PseudoNormals& pn, uint32_t f, const P3&
 
 }  // namespace
 
-DistanceBand band_distance(const MeshView& m, const std::array<double, 3>& o, double voxel, int half_width,
+DistanceBand band_distance(const MeshView& m, const std::array<double, 3>& o, double voxel, double half_width,
                            const PseudoNormals* normals) {
-  assert(voxel > 0 && half_width >= 1);  // level_set_surface asks for 2 at least
+  assert(voxel > 0 && half_width >= 1);  // level_set_surface asks for 1.75 at least
   DistanceBand band;
   band.signed_by_normals = normals != nullptr;
   const std::size_t nf = m.num_faces();

@@ -47,7 +47,7 @@ struct DistanceBand {
 /// holds the voxels closer than `half_width` voxels to some face. `normals`: null for an unsigned
 /// band, else pseudo-normals of `mesh` (build_pseudo_normals). Preconditions: voxel > 0,
 /// half_width >= 1, the mesh within 2^23 voxels of the origin, face ids in range.
-DistanceBand band_distance(const MeshView& mesh, const std::array<double, 3>& origin, double voxel, int half_width,
+DistanceBand band_distance(const MeshView& mesh, const std::array<double, 3>& origin, double voxel, double half_width,
                            const PseudoNormals* normals = nullptr);
 
 }  // namespace lode::kernels

@@ -77,7 +77,7 @@ void extract(openvdb::FloatGrid& grid, const std::array<double, 3>& o, FieldSurf
 // the input). Two 6-neighbours both farther than half a voxel from the surface are on the same
 // side of it (a surface crossing the segment between them passes within half a voxel of one),
 // so every inactive voxel shares the sign of its inactive neighbours and of its active ones
-// (at least half_width - 1 >= 1 voxel away): each connected set of inactive voxels in a leaf
+// (at least half_width - 1 > 0.5 voxel away): each connected set of inactive voxels in a leaf
 // takes the sign of an active voxel it touches, and it touches one (it is not the whole leaf,
 // which has active voxels). OpenVDB's signedFloodFill guesses these signs from the scan order
 // inside the leaf, which is wrong where a leaf holds inactive voxels on both sides of a thin
@@ -122,14 +122,16 @@ void sign_inactive_voxels(openvdb::FloatGrid& grid, float background) {
 
 }  // namespace
 
-FieldSurface level_set_surface(const MeshView& m, const std::array<double, 3>& o, double voxel, int half_width,
+FieldSurface level_set_surface(const MeshView& m, const std::array<double, 3>& o, double voxel, double half_width,
                                const PseudoNormals* normals) {
   init_openvdb();
   FieldSurface out;
   const auto t0 = Clock::now();
-  // Two voxels at least: the signs of the voxels beyond the band come from band voxels at
-  // least half_width - 1 voxels from the input (sign_inactive_voxels), which must exceed half a voxel.
-  half_width = std::max(half_width, 2);
+  // 1.75 voxels at least: the signs of the voxels beyond the band come from band voxels at
+  // least half_width - 1 voxels from the input (sign_inactive_voxels), which must exceed half a
+  // voxel; and every cell the surface crosses has its corners within sqrt(3) voxels of it, so
+  // within the band, where the distances are exact.
+  half_width = std::max(half_width, 1.75);
   auto xform = openvdb::math::Transform::createLinearTransform(voxel);
   // The band's exact distances (and, for a valid closed surface, signs), leaf by leaf, become
   // the grid's leaves; voxels outside the band stay inactive at the background.

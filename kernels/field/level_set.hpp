@@ -37,12 +37,12 @@ struct FieldSurface {
 };
 
 /// `origin`: the local frame's origin (the float grid works relative to it); `voxel`: grid
-/// spacing (model units); `half_width`: band half width in voxels (2 at least: smaller is taken
-/// as 2). `normals`: the mesh's
+/// spacing (model units); `half_width`: band half width in voxels (1.75 at least: smaller is
+/// taken as 1.75). `normals`: the mesh's
 /// pseudo-normals where it is a closed, manifold, consistently oriented mesh free of
 /// self-intersections (exact sign at no extra query); null: generalized winding numbers, right
 /// for any triangle soup.
-FieldSurface level_set_surface(const MeshView& mesh, const std::array<double, 3>& origin, double voxel, int half_width = 3,
+FieldSurface level_set_surface(const MeshView& mesh, const std::array<double, 3>& origin, double voxel, double half_width = 3,
                                const PseudoNormals* normals = nullptr);
 
 /// Zero level of `field` (local coordinates relative to `origin`; negative inside), evaluated in
