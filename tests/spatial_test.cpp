@@ -143,6 +143,15 @@ TEST(Scene, ReachFirstAnswersLikeOneSearch) {
       (one[i].distance <= 0.1 * edge ? near : between) += 1;
     }
     EXPECT_GT(between, 0u);
+    // Queries declared coherent skip the Morton sort: the same answers.
+    QueryOptions kept = o;
+    kept.coherent = true;
+    std::vector<SurfacePoint> in_order(x.size());
+    scene.closest_points(mv, x, y, z, in_order, kept);
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      ASSERT_EQ(in_order[i].face, one[i].face) << i;
+      ASSERT_EQ(in_order[i].point, one[i].point) << i;
+    }
     // Distances alone: the nearest face's exact distance (every face tried, for a sample), and
     // infinity where closest_points has no answer.
     std::vector<double> dist(x.size());

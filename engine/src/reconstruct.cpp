@@ -425,6 +425,7 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
       }
       QueryOptions reach;
       reach.max_distance = (step + max_move) * (1 + 1e-9) + 1e-12 * diag;
+      reach.coherent = true;  // the free vertices in id order: the level set's leaf by leaf order
       // Most smoothed positions lie within a fraction of a voxel of the input: searched that
       // close first (the same answers, ~30% faster).
       const double near_reach = 0.1 * rep.voxel;
@@ -515,7 +516,11 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     }
     samples(m, x, y, z);
     Samples b(x.size());
-    closest_distances_reach_first(target, in, x, y, z, b, 0.1 * p.edge);
+    // The output's vertices, then its face centroids, in its own order, which is the level
+    // set's leaf by leaf order: coherent already (the input's order, above, may be anything).
+    QueryOptions in_mesh_order;
+    in_mesh_order.coherent = true;
+    closest_distances_reach_first(target, in, x, y, z, b, 0.1 * p.edge, in_mesh_order);
     const auto far_b = far_from_features(x, y, z);
     for (std::size_t i = 0; i < b.size(); ++i) {
       rep.hausdorff_output_to_input = std::max(rep.hausdorff_output_to_input, b[i]);

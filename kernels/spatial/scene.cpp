@@ -523,7 +523,9 @@ template <class Done>
 void nearest_faces(const Scene::Impl& s, const MeshView& mesh, std::span<const double> x, std::span<const double> y,
                    std::span<const double> z, const QueryOptions& options, Done&& done) {
   const std::vector<uint32_t> order =
-      x.size() >= kMortonBatch && x.size() <= std::numeric_limits<uint32_t>::max() ? morton_order(x, y, z) : std::vector<uint32_t>{};
+      !options.coherent && x.size() >= kMortonBatch && x.size() <= std::numeric_limits<uint32_t>::max()
+          ? morton_order(x, y, z)
+          : std::vector<uint32_t>{};
   parallel_blocks(x.size(), 64, [&](std::size_t lo, std::size_t hi) {
     RTCPointQueryContext context;
     for (std::size_t j = lo; j < hi; ++j) {

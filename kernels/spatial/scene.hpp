@@ -50,6 +50,9 @@ struct QueryOptions {
   double rel_tolerance = 1e-6;
   /// Queries farther than this get Location::none (closest-point queries).
   double max_distance = std::numeric_limits<double>::infinity();
+  /// The queries are already in a spatially coherent order (a mesh's vertices or faces, say):
+  /// closest-point batches then skip their Morton sort. Answers are the same either way.
+  bool coherent = false;
 };
 
 enum class RaySense : uint8_t { both = 0, forward = 1, backward = 2 };
