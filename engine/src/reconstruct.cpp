@@ -427,7 +427,8 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
       reach.max_distance = (step + max_move) * (1 + 1e-9) + 1e-12 * diag;
       reach.coherent = true;  // the free vertices in id order: the level set's leaf by leaf order
       // Most smoothed positions lie within a fraction of a voxel of the input: searched that
-      // close first (the same answers, ~30% faster).
+      // close first (the same answers; the search stops early: remesh 1.62-1.77 -> 1.54-1.58 s
+      // at 1M when it came in).
       const double near_reach = 0.1 * rep.voxel;
       if (region_scene.empty()) {
         closest_points_reach_first(target, in, nx, ny, nz, proj, near_reach, reach);
