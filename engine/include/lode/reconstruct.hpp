@@ -1,8 +1,9 @@
 // `lode reconstruct`: rebuilds an orebody wireframe into a uniform, good mesh with facets of
 // side about l_rec while keeping its features (Li et al. 2021 section 2.2): a signed distance
-// band on an OpenVDB grid (unsigned distance from the triangles, sign from generalized winding
-// numbers, so holes, non-manifold edges and self-intersections of real wireframes do not break
-// it), iso-surface extraction, snapping to the input's feature lines and corners (creases stay
+// band on an OpenVDB grid (exact distances from the triangles, kernels/field/band_distance; the
+// sign from the pseudo-normal at each voxel's closest face for a valid closed input, else from
+// generalized winding numbers, so holes, non-manifold edges and self-intersections of real
+// wireframes do not break it), iso-surface extraction, snapping to the input's feature lines and corners (creases stay
 // sharp), then tangential relaxation and valence-improving flips with every vertex projected
 // back onto the input surface.
 #pragma once
