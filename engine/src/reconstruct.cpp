@@ -68,11 +68,12 @@ double min_angle(const Mesh& m, const std::array<uint32_t, 3>& p) {
 }
 double min_angle(const Mesh& m, std::size_t f) { return min_angle(m, {m.tri[3 * f], m.tri[3 * f + 1], m.tri[3 * f + 2]}); }
 
+// Large arrays written whole and soon dropped (samples, distances, smoothed positions): on huge
+// pages (first-touch faults of 4 KiB pages are dear on the project's VM).
+using HugeDoubles = std::vector<double, kernels::HugePageAllocator<double>>;
+
 // Sample points of a mesh: its vertices and face centroids.
-// Written whole and dropped after the report: on huge pages (first-touch faults of 4 KiB pages
-// are dear on the project's VM).
-using Samples = std::vector<double, kernels::HugePageAllocator<double>>;
-void samples(const Mesh& m, Samples& x, Samples& y, Samples& z) {
+void samples(const Mesh& m, HugeDoubles& x, HugeDoubles& y, HugeDoubles& z) {
   const std::size_t nv = m.num_vertices(), nf = m.num_faces();
   x.resize(nv + nf), y.resize(nv + nf), z.resize(nv + nf);
   std::copy(m.x.begin(), m.x.end(), x.begin()), std::copy(m.y.begin(), m.y.end(), y.begin());
@@ -359,7 +360,7 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     const std::vector<double> x0 = m.x, y0 = m.y, z0 = m.z;  // the level set's own positions
     // Each pass's smoothed positions and projections, kept across passes and on huge pages
     // (~90 MB at 1M faces, whose first touch in 4 KiB pages took ~0.1 s).
-    Samples nx(free.size()), ny(free.size()), nz(free.size());
+    HugeDoubles nx(free.size()), ny(free.size()), nz(free.size());
     std::vector<SurfacePoint, kernels::HugePageAllocator<SurfacePoint>> proj(free.size());
     for (int it = 0; it < p.relax_iterations; ++it) {
       // Flips toward valence 6 between nearly coplanar faces (never across a crease).
@@ -493,13 +494,13 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
   // 4. Report.
   {
     const Scene out_scene(view(m));
-    Samples x, y, z;
+    HugeDoubles x, y, z;
     samples(input, x, y, z);
     // Distances only (no point to classify): a double per sample.
-    Samples a(x.size());
+    HugeDoubles a(x.size());
     closest_distances_reach_first(out_scene, view(m), x, y, z, a, 0.1 * p.edge);
     // Distance of each sample to the nearest feature line, to report the error away from them.
-    auto far_from_features = [&](const Samples& qx, const Samples& qy, const Samples& qz) {
+    auto far_from_features = [&](const HugeDoubles& qx, const HugeDoubles& qy, const HugeDoubles& qz) {
       std::vector<uint8_t> far(qx.size(), 1);
       if (segments.size() == 0) return far;
       parallel_blocks(qx.size(), 8192, [&](std::size_t lo, std::size_t hi) {
@@ -516,7 +517,7 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
       sum += a[i];
     }
     samples(m, x, y, z);
-    Samples b(x.size());
+    HugeDoubles b(x.size());
     // The output's vertices, then its face centroids, in its own order, which is the level
     // set's leaf by leaf order: coherent already (the input's order, above, may be anything).
     QueryOptions in_mesh_order;

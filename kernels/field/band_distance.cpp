@@ -110,7 +110,8 @@ void for_each_leaf(const IndexFace& face, double hw, F&& f) {
 
 // Squared distance from the voxel centres of a row (x, y fixed, z varying) to one face: Ericson's
 // Voronoi-region closest point (kernels/geometry/closest_point.hpp) with the face's dot products
-// taken once and the query's two dot products updated along the row.
+// taken once and the query's two dot products updated along the row (kept over calling
+// closest_point_on_triangle per voxel: BM_BandDistance 1M 1.04-1.08 -> 0.90-0.94 s).
 class FaceDistance {
  public:
   explicit FaceDistance(const IndexFace& F) : F_(F) {
@@ -168,18 +169,16 @@ class FaceDistance {
 bool inside_of(const MeshView& m, const PseudoNormals& pn, uint32_t f, const P3& q, const TrianglePoint& tp) {
   if (tp.dist2 == 0) return true;  // on the surface: inside, as a winding number of 1/2 is
   const double b[3] = {tp.b0, tp.b1, tp.b2};
-  int zeros = 0, zero = -1, one = -1;
+  int zeros = 0, zero = 0, one = -1;
   for (int k = 0; k < 3; ++k) {
     if (b[k] == 0) ++zeros, zero = k;
     if (b[k] == 1) one = k;
   }
-  Vec3d normal = pn.face[f];
-  if (one >= 0) {
-    normal = pn.vertex[m.tri[3 * f + static_cast<uint32_t>(one)]];
-  } else if (zeros == 1) {
-    const uint32_t o = pn.opp[3 * f + static_cast<uint32_t>(zero)];  // the corner opposite the edge
-    if (o != kNoCorner) normal += pn.face[face_of(o)];
-  }
+  // A weight of 1: that vertex; one weight of 0: the edge opposite that corner, which runs
+  // from corner zero+1 to zero+2.
+  const Location where = one >= 0 ? Location::vertex : (zeros == 1 ? Location::edge : Location::face);
+  const auto index = static_cast<uint8_t>(one >= 0 ? one : (zero + 1) % 3);
+  const Vec3d normal = pseudo_normal(m, pn, f, where, index);
   const double d = (q[0] - tp.px) * normal.x + (q[1] - tp.py) * normal.y + (q[2] - tp.pz) * normal.z;
   return d <= 0;
 }
@@ -190,7 +189,6 @@ DistanceBand band_distance(const MeshView& m, const std::array<double, 3>& o, do
                            const PseudoNormals* normals) {
   assert(voxel > 0 && half_width >= 1);  // level_set_surface asks for 1.75 at least
   DistanceBand band;
-  band.signed_by_normals = normals != nullptr;
   const std::size_t nf = m.num_faces();
   const double inv = 1.0 / voxel, hw = half_width, hw2 = hw * hw;
 
@@ -245,6 +243,8 @@ DistanceBand band_distance(const MeshView& m, const std::array<double, 3>& o, do
       std::size_t evals = 0;
       for (std::size_t i = run[l]; i < run[l + 1]; ++i) {
         const uint32_t f = pairs[i].face;
+        // Recomputed for each of the ~3 leaves a face meets: gathering every face's corners
+        // once into a face-ordered array was slower (72 MB more to fault in at 1M faces).
         const IndexFace F = index_face(m, f, o, inv, hw);
         int64_t lo[3], hi[3];
         for (int k = 0; k < 3; ++k) {

@@ -40,7 +40,6 @@ struct DistanceBand {
   std::size_t active_voxels = 0, inside_voxels = 0;
   std::size_t leaf_face_pairs = 0;        ///< (leaf, face) pairs visited
   std::size_t distance_evaluations = 0;   ///< point-triangle distances computed
-  bool signed_by_normals = false;
 };
 
 /// Voxel centres at index coordinates (i, j, k) sit at origin + voxel * (i, j, k) (world). The band

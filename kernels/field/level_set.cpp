@@ -120,68 +120,22 @@ void sign_inactive_voxels(openvdb::FloatGrid& grid, float background) {
   openvdb::tools::signedFloodFill(grid.tree(), true, 1, 1);
 }
 
-}  // namespace
-
-FieldSurface level_set_surface(const MeshView& m, const std::array<double, 3>& o, double voxel, double half_width,
-                               const PseudoNormals* normals) {
-  init_openvdb();
-  FieldSurface out;
-  const auto t0 = Clock::now();
-  // 1.75 voxels at least: the signs of the voxels beyond the band come from band voxels at
-  // least half_width - 1 voxels from the input (sign_inactive_voxels), which must exceed half a
-  // voxel; and every cell the surface crosses has its corners within sqrt(3) voxels of it, so
-  // within the band, where the distances are exact.
-  half_width = std::max(half_width, 1.75);
-  auto xform = openvdb::math::Transform::createLinearTransform(voxel);
-  // The band's exact distances (and, for a valid closed surface, signs), leaf by leaf, become
-  // the grid's leaves; voxels outside the band stay inactive at the background.
-  const DistanceBand band = band_distance(m, o, voxel, half_width, normals);
+// Signs of the band's voxels from generalized winding numbers (any triangle soup). The
+// expensive part is the inside test (a winding number sums exact solid angles of many faces
+// near the surface), so it is asked only where the sign can change between
+// neighbours. Two 6-neighbour voxels both farther than half a voxel from the input cannot have
+// the surface between them (a surface crossing the segment joining their centres passes within
+// half a voxel of one of them); the band's distances are exact, and "far" is taken at one voxel,
+// twice that, for margin. Each connected region of such "far" voxels inside a leaf shares one
+// sign: it is asked once, at the region's voxel farthest from the surface (where the test is
+// most clear-cut). Voxels within one voxel of the input are asked one by one. Pass 1 lists the
+// points per leaf, one batch answers them all, pass 2 applies the signs; leaves are
+// independent, so the grid is the same whatever the threads.
+void sign_by_winding(openvdb::FloatGrid& grid, const MeshView& m, const std::array<double, 3>& o, double voxel,
+                     FieldSurface& out) {
   using Leaf = openvdb::FloatTree::LeafNodeType;
-  static_assert(Leaf::SIZE == kBandLeafVoxels && Leaf::DIM == kBandLeafDim);
-  const auto background = static_cast<float>(voxel * half_width);
-  openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(background);
-  grid->setTransform(xform);
-  {
-    std::vector<std::unique_ptr<Leaf>> made(band.leaf.size());
-    parallel_blocks(made.size(), 64, [&](std::size_t lo, std::size_t hi) {
-      for (std::size_t l = lo; l < hi; ++l) {
-        const auto& c = band.leaf[l];
-        auto leaf = std::make_unique<Leaf>(openvdb::Coord(c[0], c[1], c[2]), background, false);
-        const float* v = band.value.data() + l * kBandLeafVoxels;
-        for (openvdb::Index i = 0; i < Leaf::SIZE; ++i)
-          if (std::isfinite(v[i])) leaf->setValueOn(i, v[i]);
-        made[l] = std::move(leaf);
-      }
-    });
-    for (auto& leaf : made) grid->tree().addLeaf(leaf.release());  // the tree owns it now
-  }
-  out.distance_s = since(t0);
-  if (normals) {
-    out.sign_tests = band.active_voxels;
-    out.active_voxels = band.active_voxels;
-    out.inside_voxels = band.inside_voxels;
-    const auto t1 = Clock::now();
-    grid->setGridClass(openvdb::GRID_LEVEL_SET);
-    sign_inactive_voxels(*grid, background);
-    out.sign_s = since(t1);
-    const auto t2 = Clock::now();
-    extract(*grid, o, out);
-    out.extract_s = since(t2);
-    return out;
-  }
-
-  // Signs. The expensive part is the inside test (a winding number sums exact solid angles of
-  // many faces near the surface), so it is asked only where the sign can change between
-  // neighbours. Two 6-neighbour voxels both farther than half a voxel from the input cannot have
-  // the surface between them (a surface crossing the segment joining their centres passes within
-  // half a voxel of one of them); the band's distances are exact, and "far" is taken at one voxel,
-  // twice that, for margin. Each connected region of such "far" voxels inside a leaf shares one
-  // sign: it is asked once, at the region's voxel farthest from the surface (where the test is
-  // most clear-cut). Voxels within one voxel of the input are asked one by one. Pass 1 lists the
-  // points per leaf, one batch answers them all, pass 2 applies the signs; leaves are
-  // independent, so the grid is the same whatever the threads.
-  const auto t1 = Clock::now();
-  openvdb::tree::LeafManager<openvdb::FloatTree> leaves(grid->tree());
+  const openvdb::math::Transform::Ptr xform = grid.transformPtr();
+  openvdb::tree::LeafManager<openvdb::FloatTree> leaves(grid.tree());
   const std::size_t nleaves = leaves.leafCount();
   const float far = static_cast<float>(voxel);
   constexpr openvdb::Index kN = Leaf::SIZE, kDim = Leaf::DIM;
@@ -190,7 +144,6 @@ FieldSurface level_set_surface(const MeshView& m, const std::array<double, 3>& o
     std::vector<uint16_t> answer;     // per active voxel in value-on order: index into `at`
   };
   std::vector<LeafQueries> lq(nleaves);
-  std::vector<std::size_t> active(nleaves, 0);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nleaves, 4), [&](const tbb::blocked_range<std::size_t>& r) {
     std::array<openvdb::Index, kN> parent{};
     std::array<uint16_t, kN> asked{};
@@ -220,7 +173,6 @@ FieldSurface level_set_surface(const MeshView& m, const std::array<double, 3>& o
       LeafQueries& q = lq[li];
       for (auto it = leaf.beginValueOn(); it; ++it) {
         const openvdb::Index i = it.pos();
-        ++active[li];
         const openvdb::Index at = is_far(i) ? find(i) : i;
         if (asked[at] == UINT16_MAX) asked[at] = static_cast<uint16_t>(q.at.size()), q.at.push_back(at);
         q.answer.push_back(asked[at]);
@@ -268,7 +220,53 @@ FieldSurface level_set_surface(const MeshView& m, const std::array<double, 3>& o
   });
   out.winding_evaluations = nq;
   out.sign_tests = nq;
-  for (std::size_t i = 0; i < nleaves; ++i) out.inside_voxels += inside_count[i], out.active_voxels += active[i];
+  for (std::size_t i = 0; i < nleaves; ++i) out.inside_voxels += inside_count[i];
+}
+
+}  // namespace
+
+FieldSurface level_set_surface(const MeshView& m, const std::array<double, 3>& o, double voxel, double half_width,
+                               const PseudoNormals* normals) {
+  init_openvdb();
+  FieldSurface out;
+  const auto t0 = Clock::now();
+  // 1.75 voxels at least: the signs of the voxels beyond the band come from band voxels at
+  // least half_width - 1 voxels from the input (sign_inactive_voxels), which must exceed half a
+  // voxel; and every cell the surface crosses has its corners within sqrt(3) voxels of it, so
+  // within the band, where the distances are exact.
+  half_width = std::max(half_width, 1.75);
+  auto xform = openvdb::math::Transform::createLinearTransform(voxel);
+  // The band's exact distances (and, for a valid closed surface, signs), leaf by leaf, become
+  // the grid's leaves; voxels outside the band stay inactive at the background.
+  const DistanceBand band = band_distance(m, o, voxel, half_width, normals);
+  using Leaf = openvdb::FloatTree::LeafNodeType;
+  static_assert(Leaf::SIZE == kBandLeafVoxels && Leaf::DIM == kBandLeafDim);
+  const auto background = static_cast<float>(voxel * half_width);
+  openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(background);
+  grid->setTransform(xform);
+  {
+    std::vector<std::unique_ptr<Leaf>> made(band.leaf.size());
+    parallel_blocks(made.size(), 64, [&](std::size_t lo, std::size_t hi) {
+      for (std::size_t l = lo; l < hi; ++l) {
+        const auto& c = band.leaf[l];
+        auto leaf = std::make_unique<Leaf>(openvdb::Coord(c[0], c[1], c[2]), background, false);
+        const float* v = band.value.data() + l * kBandLeafVoxels;
+        for (openvdb::Index i = 0; i < Leaf::SIZE; ++i)
+          if (std::isfinite(v[i])) leaf->setValueOn(i, v[i]);
+        made[l] = std::move(leaf);
+      }
+    });
+    for (auto& leaf : made) grid->tree().addLeaf(leaf.release());  // the tree owns it now
+  }
+  out.distance_s = since(t0);
+  const auto t1 = Clock::now();
+  out.active_voxels = band.active_voxels;
+  if (normals) {
+    out.sign_tests = band.active_voxels;
+    out.inside_voxels = band.inside_voxels;
+  } else {
+    sign_by_winding(*grid, m, o, voxel, out);
+  }
   grid->setGridClass(openvdb::GRID_LEVEL_SET);
   // The background beyond the band was "outside" everywhere; inside the body it must be inside.
   sign_inactive_voxels(*grid, background);

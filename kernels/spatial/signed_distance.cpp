@@ -51,6 +51,17 @@ PseudoNormals build_pseudo_normals(const MeshView& mesh, const CornerTable& ct, 
   return n;
 }
 
+Vec3d pseudo_normal(const MeshView& mesh, const PseudoNormals& normals, uint32_t face, Location where, uint8_t index) {
+  if (where == Location::vertex) return normals.vertex[mesh.tri[3 * face + index]];
+  Vec3d normal = normals.face[face];
+  if (where == Location::edge) {
+    // Edge `index` runs from corner index to index+1; the corner opposite it is index+2.
+    const uint32_t o = normals.opp[3 * face + (index + 2u) % 3u];
+    if (o != kNoCorner) normal += normals.face[face_of(o)];
+  }
+  return normal;
+}
+
 void signed_distances(const MeshView& mesh, const Scene& scene, const PseudoNormals& normals,
                       std::span<const double> x, std::span<const double> y, std::span<const double> z,
                       std::span<double> out, double reach) {
@@ -72,14 +83,7 @@ void signed_distances(const MeshView& mesh, const Scene& scene, const PseudoNorm
         out[i] = 0;
         continue;
       }
-      Vec3d normal = normals.face[s.face];
-      if (s.where == Location::vertex) {
-        normal = normals.vertex[mesh.tri[3 * s.face + s.index]];
-      } else if (s.where == Location::edge) {
-        // Edge `index` runs from corner index to index+1; the corner opposite it is index+2.
-        const uint32_t o = normals.opp[3 * s.face + (s.index + 2u) % 3u];
-        if (o != kNoCorner) normal += normals.face[face_of(o)];
-      }
+      const Vec3d normal = pseudo_normal(mesh, normals, s.face, s.where, s.index);
       const Vec3d d{x[i] - s.point[0], y[i] - s.point[1], z[i] - s.point[2]};
       out[i] = dot(d, normal) < 0 ? -s.distance : s.distance;
     }

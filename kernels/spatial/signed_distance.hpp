@@ -38,6 +38,11 @@ struct PseudoNormals {
 /// Deterministic: per-vertex sums run over each vertex's corners in increasing order.
 PseudoNormals build_pseudo_normals(const MeshView& mesh, const CornerTable& ct, const VertexCorners& vc);
 
+/// The pseudo-normal of the feature a closest point lies on: the face's unit normal inside it,
+/// the sum of its two faces' normals on edge `index` (corner index to index+1), the vertex's
+/// angle-weighted normal at corner `index`. Not normalised; only its direction counts.
+Vec3d pseudo_normal(const MeshView& mesh, const PseudoNormals& normals, uint32_t face, Location where, uint8_t index);
+
 /// Signed distance of each query point (x[i], y[i], z[i]) to the surface -> out[i].
 /// `reach`: where the points are known to lie mostly within this distance of the surface, the
 /// search is bounded by it first (several times faster), then repeated without a bound for the
