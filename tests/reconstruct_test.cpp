@@ -42,6 +42,26 @@ TEST(Reconstruct, LensStaysWithinHalfAFacet) {
   const CheckReport c = check(r.mesh);
   EXPECT_TRUE(c.valid);
   EXPECT_TRUE(c.outward);
+  // The report's own topology and volume (from a fresh corner table) say what `check` says.
+  EXPECT_EQ(r.report.closed, c.closed);
+  EXPECT_EQ(r.report.manifold, c.manifold);
+  EXPECT_NEAR(r.report.volume_after, c.volume, 1e-9 * c.volume);
+  // The output's side of the Hausdorff distance, measured here by a search for every sample
+  // (the report takes the vertices left on a projection from the face they lie on).
+  std::vector<double> qx, qy, qz;
+  for (std::size_t v = 0; v < r.mesh.num_vertices(); ++v) qx.push_back(r.mesh.x[v]), qy.push_back(r.mesh.y[v]), qz.push_back(r.mesh.z[v]);
+  for (std::size_t f = 0; f < r.mesh.num_faces(); ++f) {
+    const uint32_t a = r.mesh.tri[3 * f], b = r.mesh.tri[3 * f + 1], d = r.mesh.tri[3 * f + 2];
+    qx.push_back((r.mesh.x[a] + r.mesh.x[b] + r.mesh.x[d]) / 3), qy.push_back((r.mesh.y[a] + r.mesh.y[b] + r.mesh.y[d]) / 3);
+    qz.push_back((r.mesh.z[a] + r.mesh.z[b] + r.mesh.z[d]) / 3);
+  }
+  std::vector<double> dist(qx.size());
+  const kernels::Scene input_scene(view(in));
+  input_scene.closest_distances(view(in), qx, qy, qz, dist);
+  double worst = 0;
+  for (double d : dist) worst = std::max(worst, d);
+  EXPECT_EQ(r.report.hausdorff_output_to_input, worst);
+  EXPECT_GT(worst, 0);
 }
 
 TEST(Reconstruct, CubeEdgesAndCornersStaySharp) {

@@ -2,6 +2,7 @@
 #include "lode/reconstruct.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <map>
 #include <memory>
 #include <cmath>
@@ -13,6 +14,7 @@
 #include "kernels/core/parallel.hpp"
 #include "kernels/edit/edit_mesh.hpp"
 #include "kernels/field/level_set.hpp"
+#include "kernels/geometry/closest_point.hpp"
 #include "kernels/geometry/measures.hpp"
 #include "kernels/geometry/segment_grid.hpp"
 #include "kernels/spatial/scene.hpp"
@@ -23,7 +25,7 @@
 #include "kernels/topology/manifold.hpp"
 #include "kernels/topology/neighbourhood.hpp"
 #include "kernels/topology/orientation.hpp"
-#include "lode/check.hpp"
+#include "lode/check.hpp"  // validate_mesh
 #include "lode/error.hpp"
 #include "lode/snap.hpp"
 
@@ -105,13 +107,18 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
   const double cells = diag / p.edge;
   if (cells > 20000) throw InvalidInput("reconstruct: --edge is too small for the model: more than 20000 cells across");
   const auto origin = box.centre();
+  using Clock = std::chrono::steady_clock;
+  auto since = [](Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); };
+  auto t_in = Clock::now();
   const VertexCorners ivc = build_vertex_corners(input.tri, input.num_vertices());
   const CornerTable ict = build_corner_table(input.tri, ivc);
   const Orientation iorient = orient_consistently(in, ict, ivc);
   rep.volume_before = iorient.volume;
+  rep.timings_s.emplace_back("input.topology", since(t_in)), t_in = Clock::now();
   // The input's closest-point index: the sign test below (for a valid input), the remesh and
   // the report all use it, so it is built once.
   const Scene target(in);
+  rep.timings_s.emplace_back("input.scene", since(t_in)), t_in = Clock::now();
 
   // 1. Signed distance band and its zero level. Quads of side h split into two triangles have
   // edges h and sqrt(2) h: h = l_rec / 1.1 makes their mean about l_rec.
@@ -130,10 +137,13 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     const auto n = face_unit_normal(input, input.tri[3 * f], input.tri[3 * f + 1], input.tri[3 * f + 2]);
     valid_closed = n[0] != 0 || n[1] != 0 || n[2] != 0;
   }
+  rep.timings_s.emplace_back("input.validity", since(t_in)), t_in = Clock::now();
   if (valid_closed) valid_closed = self_intersections(in, {.max_pairs = 1}).empty();
+  rep.timings_s.emplace_back("input.self_intersections", since(t_in)), t_in = Clock::now();
   PseudoNormals normals;
   if (valid_closed) {
     normals = build_pseudo_normals(in, ict, ivc);
+    rep.timings_s.emplace_back("input.pseudo_normals", since(t_in));
     rep.sign_method =
         "angle-weighted pseudo-normal at each voxel's closest point (the input is a closed, manifold, outward, "
         "self-intersection-free surface)";
@@ -256,7 +266,11 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
 
   // 3. Remesh: tangential relaxation with projection back onto the input, and flips toward
   // valence 6, features locked.
+  const auto clock_start_remesh = Clock::now();
   bool found_self_intersection_free = false;  // the last check below found no pairs, nothing moved since
+  // Per output vertex: the input face it sits on, where the last move put it at its projection
+  // onto that face (kNoFace otherwise); the report measures those vertices against that face.
+  std::vector<uint32_t> on_face;
   {
     CornerTable ct = build_corner_table(m.tri, m.num_vertices());
     // Lock feature vertices: every vertex within 1e-9 of a snapped feature segment, found as
@@ -278,6 +292,7 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     std::vector<uint32_t> vertex_region(m.num_vertices(), 0);
     std::vector<std::unique_ptr<Scene>> region_scene;
     std::vector<Mesh> region_mesh;
+    std::vector<std::vector<uint32_t>> region_faces;  // per region: its faces' ids in the input
     {
       const double cos_limit = std::cos(p.feature_angle_deg * std::numbers::pi / 180);
       auto fnormal = [](const Mesh& mm, uint32_t f) {
@@ -347,11 +362,13 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
           if (c0 != kNoCorner) vertex_region[v] = face_region[face_of(c0)];
         }
         region_mesh.resize(nregions);
+        region_faces.resize(nregions);
         for (uint32_t r = 0; r < nregions; ++r) {
           region_mesh[r].x = input.x, region_mesh[r].y = input.y, region_mesh[r].z = input.z;
         }
         for (uint32_t f = 0; f < input.num_faces(); ++f)
-          region_mesh[region_id[f]].add_face(input.tri[3 * f], input.tri[3 * f + 1], input.tri[3 * f + 2]);
+          region_mesh[region_id[f]].add_face(input.tri[3 * f], input.tri[3 * f + 1], input.tri[3 * f + 2]),
+              region_faces[region_id[f]].push_back(f);
         region_scene.resize(nregions);
         for (uint32_t r = 0; r < nregions; ++r) region_scene[r] = std::make_unique<Scene>(view(region_mesh[r]));
       }
@@ -361,8 +378,14 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     // Each pass's smoothed positions and projections, kept across passes and on huge pages
     // (~90 MB at 1M faces, whose first touch in 4 KiB pages took ~0.1 s).
     HugeDoubles nx(free.size()), ny(free.size()), nz(free.size());
+    on_face.assign(m.num_vertices(), kNoFace);
     std::vector<SurfacePoint, kernels::HugePageAllocator<SurfacePoint>> proj(free.size());
+    // Where the remesh's time goes, summed over the passes (reported as remesh.* stages).
+    double flips_s = 0, smooth_s = 0, project_s = 0, accept_s = 0, repair_s = 0;
+    auto t0 = Clock::now();
+    rep.timings_s.emplace_back("remesh.setup", since(clock_start_remesh));
     for (int it = 0; it < p.relax_iterations; ++it) {
+      t0 = Clock::now();
       // Flips toward valence 6 between nearly coplanar faces (never across a crease).
       std::vector<uint32_t> valence(m.num_vertices(), 0);
       for (uint32_t v : m.tri) ++valence[v];
@@ -396,6 +419,7 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
           ++rep.edges_flipped;
         }
       }
+      flips_s += since(t0), t0 = Clock::now();
       // Tangential smoothing, then projection onto the input.
       // (Each vertex reads only the current positions: in parallel, the same numbers.)
       parallel_blocks(free.size(), 4096, [&](std::size_t lo, std::size_t hi) {
@@ -418,6 +442,7 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
       // A move farther than max_move from the vertex is refused below, so the projection needs
       // no answer farther than max_move plus the largest smoothing step from a smoothed
       // position: a bounded search (several times faster) that refuses the same moves.
+      smooth_s += since(t0), t0 = Clock::now();
       const double max_move = 0.5 * rep.voxel;
       double step = 0;
       for (std::size_t i = 0; i < free.size(); ++i) {
@@ -441,9 +466,13 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
             if (vertex_region[free[i]] == r) idx.push_back(i), qx.push_back(nx[i]), qy.push_back(ny[i]), qz.push_back(nz[i]);
           std::vector<SurfacePoint> rp(idx.size());
           closest_points_reach_first(*region_scene[r], view(region_mesh[r]), qx, qy, qz, rp, near_reach, reach);
-          for (std::size_t k = 0; k < idx.size(); ++k) proj[idx[k]] = rp[k];
+          for (std::size_t k = 0; k < idx.size(); ++k) {
+            proj[idx[k]] = rp[k];
+            if (rp[k].face != kNoFace) proj[idx[k]].face = region_faces[r][rp[k].face];
+          }
         }
       }
+      project_s += since(t0), t0 = Clock::now();
       // A move is kept only when it is short (a vertex must not jump onto a part of the input
       // the reconstruction does not follow, a thin fin or the far side of a thin sheet) and
       // leaves every face around the vertex facing the way it did.
@@ -467,8 +496,11 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
           if (n[0] * b[0] + n[1] * b[1] + n[2] * b[2] < 0.5) ok = false;
         });
         if (!ok) m.x[v] = old[0], m.y[v] = old[1], m.z[v] = old[2];
+        else on_face[v] = proj[i].face;
       }
+      accept_s += since(t0);
     }
+    t0 = Clock::now();
     // Where relaxation pushed one sheet through another (thin parts, thinner than a cell, whose
     // sides the projection pulls together), the level set's positions come back around the
     // faces involved, widening until nothing intersects; the level set itself had no crossings.
@@ -486,14 +518,23 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
       seeds.erase(std::unique(seeds.begin(), seeds.end()), seeds.end());
       const KRing around = k_ring(ct, m.tri, seeds, static_cast<uint32_t>(round));
       for (uint32_t v : around.vertices)
-        if (v < x0.size() && !locked[v]) m.x[v] = x0[v], m.y[v] = y0[v], m.z[v] = z0[v], ++rep.vertices_restored;
+        if (v < x0.size() && !locked[v])
+          m.x[v] = x0[v], m.y[v] = y0[v], m.z[v] = z0[v], on_face[v] = kNoFace, ++rep.vertices_restored;
     }
+    repair_s = since(t0);
+    rep.timings_s.emplace_back("remesh.flips", flips_s);
+    rep.timings_s.emplace_back("remesh.smooth", smooth_s);
+    rep.timings_s.emplace_back("remesh.project", project_s);
+    rep.timings_s.emplace_back("remesh.accept", accept_s);
+    rep.timings_s.emplace_back("remesh.self_intersections", repair_s);
   }
   clock.stage("remesh", 0.8);
 
   // 4. Report.
   {
+    auto t_rep = Clock::now();
     const Scene out_scene(view(m));
+    rep.timings_s.emplace_back("report.scene", since(t_rep)), t_rep = Clock::now();
     HugeDoubles x, y, z;
     samples(input, x, y, z);
     // Distances only (no point to classify): a double per sample.
@@ -518,17 +559,40 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     }
     samples(m, x, y, z);
     HugeDoubles b(x.size());
-    // The output's vertices, then its face centroids, in its own order, which is the level
-    // set's leaf by leaf order: coherent already (the input's order, above, may be anything).
-    QueryOptions in_mesh_order;
-    in_mesh_order.coherent = true;
-    closest_distances_reach_first(target, in, x, y, z, b, 0.1 * p.edge, in_mesh_order);
+    // A vertex the remesh left at its projection onto an input face lies on that face: its
+    // distance to it (zero up to rounding) bounds its distance to the input from above, and is
+    // taken without a search (~460k of the 1.4M output samples at 1M faces). The rest are
+    // searched, in the output's own order, which is the level set's leaf by leaf order: coherent
+    // already (the input's order, above, may be anything).
+    std::vector<uint32_t> searched;
+    searched.reserve(x.size());
+    for (uint32_t i = 0; i < x.size(); ++i) {
+      if (i < on_face.size() && on_face[i] != kNoFace) {
+        const uint32_t f = on_face[i];
+        auto corner = [&](int k) {
+          const uint32_t w = input.tri[3 * f + k];
+          return std::array<double, 3>{input.x[w], input.y[w], input.z[w]};
+        };
+        b[i] = std::sqrt(closest_point_on_triangle({x[i], y[i], z[i]}, corner(0), corner(1), corner(2)).dist2);
+      } else {
+        searched.push_back(i);
+      }
+    }
+    {
+      HugeDoubles sx(searched.size()), sy(searched.size()), sz(searched.size()), sd(searched.size());
+      for (std::size_t k = 0; k < searched.size(); ++k) sx[k] = x[searched[k]], sy[k] = y[searched[k]], sz[k] = z[searched[k]];
+      QueryOptions in_mesh_order;
+      in_mesh_order.coherent = true;
+      closest_distances_reach_first(target, in, sx, sy, sz, sd, 0.1 * p.edge, in_mesh_order);
+      for (std::size_t k = 0; k < searched.size(); ++k) b[searched[k]] = sd[k];
+    }
     const auto far_b = far_from_features(x, y, z);
     for (std::size_t i = 0; i < b.size(); ++i) {
       rep.hausdorff_output_to_input = std::max(rep.hausdorff_output_to_input, b[i]);
       if (far_b[i]) rep.hausdorff_away_from_features = std::max(rep.hausdorff_away_from_features, b[i]);
       sum += b[i];
     }
+    rep.timings_s.emplace_back("report.distances", since(t_rep)), t_rep = Clock::now();
     rep.hausdorff = std::max(rep.hausdorff_input_to_output, rep.hausdorff_output_to_input);
     rep.mean_distance = sum / static_cast<double>(a.size() + b.size());
     // Minimum angle and edge statistics over fixed blocks combined in order: the same bits
@@ -563,15 +627,20 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     const double n = static_cast<double>(m.tri.size());
     rep.edge_mean = es.lsum / n;
     rep.edge_stddev = std::sqrt(std::max(0.0, es.l2sum / n - rep.edge_mean * rep.edge_mean));
-    // The remesh's last pass already searched the whole output for intersecting pairs and found
-    // none, and nothing moved since: the check leaves that search out (~0.2 s at 1M faces).
-    CheckParams cp;
-    cp.self_intersections = !found_self_intersection_free;
-    const CheckReport c = check(m, cp);
-    rep.closed = c.closed;
-    rep.manifold = c.manifold;
-    rep.self_intersecting_pairs = c.self_intersecting_pairs;
-    rep.volume_after = c.volume;
+    // Closed, manifold and the volume from a corner table built afresh from the output's faces
+    // (not the one the flips kept up to date), with `lode check`'s definitions; the rest of a
+    // full check (components, loops, duplicates, area: ~0.1 s at 1M faces) is not reported
+    // here. The remesh's last pass already searched the whole output for intersecting pairs
+    // and found none, and nothing moved since: that search is not repeated (~0.2 s at 1M).
+    const VertexCorners ovc = build_vertex_corners(m.tri, m.num_vertices());
+    const CornerTable oct = build_corner_table(m.tri, ovc);
+    rep.closed = m.num_faces() > 0 && std::none_of(oct.edge_status.begin(), oct.edge_status.end(),
+                                                   [](EdgeStatus e) { return e == EdgeStatus::border; });
+    rep.manifold = std::none_of(oct.edge_status.begin(), oct.edge_status.end(),
+                                [](EdgeStatus e) { return e == EdgeStatus::non_manifold; }) &&
+                   non_manifold_vertices(m.tri, ovc).empty();
+    rep.volume_after = orient_consistently(view(m), oct, ovc).volume;
+    rep.self_intersecting_pairs = found_self_intersection_free ? 0 : self_intersections(view(m)).size();
   }
   rep.output_vertices = m.num_vertices();
   rep.output_faces = m.num_faces();
