@@ -48,12 +48,22 @@ std::array<double, 3> vertex_normal(const Mesh& m, const CornerTable& ct, uint32
   return n;
 }
 
-std::array<double, 3> face_unit_normal(const Mesh& m, uint32_t a, uint32_t b, uint32_t c) {
-  const double ux = m.x[b] - m.x[a], uy = m.y[b] - m.y[a], uz = m.z[b] - m.z[a];
-  const double vx = m.x[c] - m.x[a], vy = m.y[c] - m.y[a], vz = m.z[c] - m.z[a];
-  std::array<double, 3> n{uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx};
+// Normal of the triangle (a, b, c), |n| twice its area (zero for a degenerate one).
+std::array<double, 3> area_normal(const std::array<double, 3>& a, const std::array<double, 3>& b, const std::array<double, 3>& c) {
+  const double ux = b[0] - a[0], uy = b[1] - a[1], uz = b[2] - a[2];
+  const double vx = c[0] - a[0], vy = c[1] - a[1], vz = c[2] - a[2];
+  return {uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx};
+}
+
+// Unit normal of the triangle (a, b, c); zero for a degenerate one.
+std::array<double, 3> unit_normal(const std::array<double, 3>& a, const std::array<double, 3>& b, const std::array<double, 3>& c) {
+  const auto n = area_normal(a, b, c);
   const double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
   return l > 0 ? std::array<double, 3>{n[0] / l, n[1] / l, n[2] / l} : n;
+}
+
+std::array<double, 3> face_unit_normal(const Mesh& m, uint32_t a, uint32_t b, uint32_t c) {
+  return unit_normal({m.x[a], m.y[a], m.z[a]}, {m.x[b], m.y[b], m.z[b]}, {m.x[c], m.y[c], m.z[c]});
 }
 
 // Smallest angle (degrees) of the triangle of vertices p[0], p[1], p[2].
@@ -379,6 +389,9 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     // (~90 MB at 1M faces, whose first touch in 4 KiB pages took ~0.1 s).
     HugeDoubles nx(free.size()), ny(free.size()), nz(free.size());
     on_face.assign(m.num_vertices(), kNoFace);
+    std::vector<std::array<double, 3>, kernels::HugePageAllocator<std::array<double, 3>>> start_normal;
+    HugeDoubles start_x, start_y, start_z;
+    std::vector<uint8_t> moved;
     std::vector<SurfacePoint, kernels::HugePageAllocator<SurfacePoint>> proj(free.size());
     // Where the remesh's time goes, summed over the passes (reported as remesh.* stages).
     double flips_s = 0, smooth_s = 0, project_s = 0, accept_s = 0, repair_s = 0;
@@ -475,29 +488,78 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
       project_s += since(t0), t0 = Clock::now();
       // A move is kept only when it is short (a vertex must not jump onto a part of the input
       // the reconstruction does not follow, a thin fin or the far side of a thin sheet) and
-      // leaves every face around the vertex facing the way it did.
-      std::vector<std::array<double, 3>> before;
-      for (std::size_t i = 0; i < free.size(); ++i) {
-        const uint32_t v = free[i];
-        if (proj[i].where == Location::none) continue;
-        const std::array<double, 3> old{m.x[v], m.y[v], m.z[v]};
-        const double dx = proj[i].point[0] - old[0], dy = proj[i].point[1] - old[1], dz = proj[i].point[2] - old[2];
-        if (dx * dx + dy * dy + dz * dz > max_move * max_move) continue;
-        before.clear();
-        for_each_fan_corner(ct, v, [&](uint32_t c) {
-          before.push_back(face_unit_normal(m, m.tri[c], m.tri[next_corner(c)], m.tri[prev_corner(c)]));
+      // leaves every face it touches within 60 degrees of the way the face faced at the start of
+      // the pass. Decided in parallel (the same answer whatever the thread count): each vertex
+      // first alone, against its neighbours' start positions; then the faces two or more kept
+      // moves share, at their new corners, with the moves of a face that turns too far undone,
+      // until no such face is left (was one vertex after another: 0.22-0.36 s of serial work
+      // over 4 passes at 1M faces).
+      const std::size_t nf = m.num_faces();
+      start_normal.resize(nf);
+      parallel_blocks(nf, 16384, [&](std::size_t lo, std::size_t hi) {
+        for (std::size_t f = lo; f < hi; ++f) start_normal[f] = face_unit_normal(m, m.tri[3 * f], m.tri[3 * f + 1], m.tri[3 * f + 2]);
+      });
+      auto position = [&](uint32_t w) { return std::array<double, 3>{m.x[w], m.y[w], m.z[w]}; };
+      // n (any length) more than 60 degrees from face f's unit start normal b: n.b < |n| / 2,
+      // tested without a root; a degenerate n (zero) counts as turned.
+      auto turns_too_far = [&](std::size_t f, const std::array<double, 3>& n) {
+        const auto& b = start_normal[f];
+        const double d = n[0] * b[0] + n[1] * b[1] + n[2] * b[2];
+        return d <= 0 || d * d < 0.25 * (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+      };
+      moved.assign(m.num_vertices(), 0);
+      parallel_blocks(free.size(), 4096, [&](std::size_t lo, std::size_t hi) {
+        for (std::size_t i = lo; i < hi; ++i) {
+          const uint32_t v = free[i];
+          if (proj[i].where == Location::none) continue;
+          const auto& q = proj[i].point;
+          const double dx = q[0] - m.x[v], dy = q[1] - m.y[v], dz = q[2] - m.z[v];
+          if (dx * dx + dy * dy + dz * dz > max_move * max_move) continue;
+          bool ok = true;
+          for_each_fan_corner(ct, v, [&](uint32_t c) {
+            if (ok && turns_too_far(face_of(c), area_normal(q, position(m.tri[next_corner(c)]), position(m.tri[prev_corner(c)]))))
+              ok = false;
+          });
+          moved[v] = ok ? 1 : 0;
+        }
+      });
+      // Every test above read start positions only: the kept moves are applied after.
+      start_x.resize(free.size()), start_y.resize(free.size()), start_z.resize(free.size());
+      parallel_blocks(free.size(), 16384, [&](std::size_t lo, std::size_t hi) {
+        for (std::size_t i = lo; i < hi; ++i) {
+          const uint32_t v = free[i];
+          start_x[i] = m.x[v], start_y[i] = m.y[v], start_z[i] = m.z[v];
+          if (moved[v]) m.x[v] = proj[i].point[0], m.y[v] = proj[i].point[1], m.z[v] = proj[i].point[2];
+        }
+      });
+      for (;;) {
+        std::vector<uint32_t> undo;  // faces turned too far by two or three kept moves
+        std::vector<std::vector<uint32_t>> found((nf + 16383) / 16384);
+        parallel_blocks(found.size(), 1, [&](std::size_t b0, std::size_t b1) {
+          for (std::size_t b = b0; b < b1; ++b)
+            for (std::size_t f = 16384 * b; f < std::min(nf, 16384 * (b + 1)); ++f) {
+              const uint32_t a = m.tri[3 * f], c = m.tri[3 * f + 1], d = m.tri[3 * f + 2];
+              if (moved[a] + moved[c] + moved[d] < 2) continue;
+              if (turns_too_far(f, area_normal(position(a), position(c), position(d)))) found[b].push_back(static_cast<uint32_t>(f));
+            }
         });
-        m.x[v] = proj[i].point[0], m.y[v] = proj[i].point[1], m.z[v] = proj[i].point[2];
-        bool ok = true;
-        std::size_t k = 0;
-        for_each_fan_corner(ct, v, [&](uint32_t c) {
-          const auto n = face_unit_normal(m, m.tri[c], m.tri[next_corner(c)], m.tri[prev_corner(c)]);
-          const auto& b = before[k++];
-          if (n[0] * b[0] + n[1] * b[1] + n[2] * b[2] < 0.5) ok = false;
-        });
-        if (!ok) m.x[v] = old[0], m.y[v] = old[1], m.z[v] = old[2];
-        else on_face[v] = proj[i].face;
+        for (const auto& fb : found) undo.insert(undo.end(), fb.begin(), fb.end());
+        if (undo.empty()) break;
+        std::vector<uint32_t> back;
+        for (uint32_t f : undo)
+          for (int k = 0; k < 3; ++k)
+            if (moved[m.tri[3 * f + k]]) back.push_back(m.tri[3 * f + k]);
+        for (uint32_t v : back) moved[v] = 0;
+        // free is increasing: a vertex's start position is found by search.
+        for (uint32_t v : back) {
+          const std::size_t i = static_cast<std::size_t>(std::lower_bound(free.begin(), free.end(), v) - free.begin());
+          m.x[v] = start_x[i], m.y[v] = start_y[i], m.z[v] = start_z[i];
+        }
       }
+      parallel_blocks(free.size(), 16384, [&](std::size_t lo, std::size_t hi) {
+        for (std::size_t i = lo; i < hi; ++i)
+          if (moved[free[i]]) on_face[free[i]] = proj[i].face;
+      });
       accept_s += since(t0);
     }
     t0 = Clock::now();
