@@ -402,16 +402,17 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
       // Flips toward valence 6 between nearly coplanar faces (never across a crease).
       std::vector<uint32_t> valence(m.num_vertices(), 0);
       for (uint32_t v : m.tri) ++valence[v];
-      for (uint32_t c = 0; c < ct.opp.size(); ++c) {
-        if (ct.edge_status[c] != EdgeStatus::manifold) continue;
+      // Whether the edge of corner c should flip, with the valences and topology as they are.
+      auto flip_wanted = [&](uint32_t c) {
+        if (ct.edge_status[c] != EdgeStatus::manifold) return false;
         const uint32_t o = ct.opp[c];
-        if (c > o) continue;
+        if (c > o) return false;
         const uint32_t a = m.tri[c], b = m.tri[next_corner(c)], d = m.tri[prev_corner(c)], e = m.tri[o];
-        if (locked[b] && locked[d]) continue;  // a feature edge stays
+        if (locked[b] && locked[d]) return false;  // a feature edge stays
         auto dev = [](int val) { return std::abs(val - 6); };
         const int before = dev(valence[a]) + dev(valence[b]) + dev(valence[d]) + dev(valence[e]);
         const int after = dev(valence[a] + 1) + dev(valence[b] - 1) + dev(valence[d] - 1) + dev(valence[e] + 1);
-        if (after >= before) continue;
+        if (after >= before) return false;
         // Nearly coplanar and the new diagonal keeps both faces facing the same way.
         auto nrm = [&](uint32_t p0, uint32_t p1, uint32_t p2) {
           const double ux = m.x[p1] - m.x[p0], uy = m.y[p1] - m.y[p0], uz = m.z[p1] - m.z[p0];
@@ -422,16 +423,30 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
         };
         const auto n1 = nrm(a, b, d), n2 = nrm(e, d, b), m1 = nrm(a, b, e), m2 = nrm(e, d, a);
         auto dotn = [](const std::array<double, 3>& u, const std::array<double, 3>& w) { return u[0] * w[0] + u[1] * w[1] + u[2] * w[2]; };
-        if (dotn(n1, n2) < 0.985 || dotn(m1, m2) < 0.985 || dotn(m1, n1) < 0.985) continue;
+        if (dotn(n1, n2) < 0.985 || dotn(m1, m2) < 0.985 || dotn(m1, n1) < 0.985) return false;
         // Never worse triangles: the smallest angle of the pair may not shrink.
         auto tri_min_angle = [&](uint32_t p0, uint32_t p1, uint32_t p2) { return min_angle(m, {p0, p1, p2}); };
-        if (std::min(tri_min_angle(a, b, e), tri_min_angle(e, d, a)) < std::min(tri_min_angle(a, b, d), tri_min_angle(e, d, b)))
-          continue;
-        if (flip_edge(em, c)) {
-          ++valence[a], ++valence[e], --valence[b], --valence[d];
-          ++rep.edges_flipped;
+        return std::min(tri_min_angle(a, b, e), tri_min_angle(e, d, a)) >= std::min(tri_min_angle(a, b, d), tri_min_angle(e, d, b));
+      };
+      // The edges worth flipping at the pass's start are found in parallel (a few thousand of
+      // 1.4M at 1M faces); each is decided again, in corner order, with the topology and
+      // valences the flips before it left. An edge only the earlier flips made worth flipping
+      // waits for the next pass (the same result whatever the thread count).
+      std::vector<std::vector<uint32_t>> wanted((ct.opp.size() + 65535) / 65536);
+      parallel_blocks(wanted.size(), 1, [&](std::size_t b0, std::size_t b1) {
+        for (std::size_t b = b0; b < b1; ++b)
+          for (std::size_t c = 65536 * b; c < std::min(ct.opp.size(), 65536 * (b + 1)); ++c)
+            if (flip_wanted(static_cast<uint32_t>(c))) wanted[b].push_back(static_cast<uint32_t>(c));
+      });
+      for (const auto& wb : wanted)
+        for (uint32_t c : wb) {
+          if (!flip_wanted(c)) continue;
+          const uint32_t a = m.tri[c], b = m.tri[next_corner(c)], d = m.tri[prev_corner(c)], e = m.tri[ct.opp[c]];
+          if (flip_edge(em, c)) {
+            ++valence[a], ++valence[e], --valence[b], --valence[d];
+            ++rep.edges_flipped;
+          }
         }
-      }
       flips_s += since(t0), t0 = Clock::now();
       // Tangential smoothing, then projection onto the input.
       // (Each vertex reads only the current positions: in parallel, the same numbers.)
