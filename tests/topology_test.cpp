@@ -9,6 +9,8 @@
 #include "kernels/topology/corner_table.hpp"
 #include "kernels/topology/manifold.hpp"
 #include "kernels/topology/neighbourhood.hpp"
+#include "kernels/topology/orientation.hpp"
+#include "engine/src/mesh_view.hpp"
 #include "lode/generate.hpp"
 #include "support/test_support.hpp"
 
@@ -146,6 +148,42 @@ TEST(Components, CountsSeparateBodiesDeterministically) {
   EXPECT_EQ(c.faces_per_component, (std::vector<uint32_t>{12, 12}));
   EXPECT_EQ(c.face_component[0], 0u);
   EXPECT_EQ(c.face_component[12], 1u);
+}
+
+// Three closed bodies at mine coordinates, interleaved in face order, the middle one inside out:
+// the orientation turns exactly its faces and sums the three volumes, on the all-manifold path
+// (no walk) and on the walk (one face of another body written backwards), with the same answer.
+TEST(Orientation, TurnsInsideOutBodiesOnBothPaths) {
+  const double x0 = 500000, y0 = 7000000;
+  const Mesh boxes[3] = {test::make_box(x0, y0, 0, x0 + 10, y0 + 20, 30), test::make_box(x0 + 50, y0, 0, x0 + 52, y0 + 3, 4),
+                         test::make_box(x0, y0 + 100, 0, x0 + 5, y0 + 105, 5)};
+  Mesh m;
+  std::vector<uint32_t> off;
+  for (const Mesh& b : boxes) {
+    off.push_back(static_cast<uint32_t>(m.num_vertices()));
+    for (std::size_t i = 0; i < b.num_vertices(); ++i) m.add_vertex(b.x[i], b.y[i], b.z[i]);
+  }
+  std::vector<int> body;
+  for (uint32_t f = 0; f < 12; ++f)
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t* t = &boxes[k].tri[3 * f];
+      if (k == 1) m.add_face(off[k] + t[0], off[k] + t[2], off[k] + t[1]);  // inside out
+      else m.add_face(off[k] + t[0], off[k] + t[1], off[k] + t[2]);
+      body.push_back(k);
+    }
+  const double volume = 10.0 * 20 * 30 + 2.0 * 3 * 4 + 5.0 * 5 * 5;
+  for (bool walk : {false, true}) {
+    Mesh mm = m;
+    if (walk) std::swap(mm.tri[0], mm.tri[1]);  // face 0 (body 0) backwards: a flipped edge
+    const VertexCorners vc = build_vertex_corners(mm.tri, mm.num_vertices());
+    const CornerTable ct = build_corner_table(mm.tri, vc);
+    const Orientation o = orient_consistently(view(mm), ct, vc);
+    EXPECT_EQ(o.conflicts, 0u);
+    EXPECT_NEAR(o.volume, volume, 1e-6) << (walk ? "walk" : "all-manifold path");
+    for (std::size_t f = 0; f < mm.num_faces(); ++f)
+      EXPECT_EQ(o.flip[f], (body[f] == 1) != (walk && f == 0) ? 1 : 0) << "face " << f << (walk ? " (walk)" : "");
+    EXPECT_EQ(o.flipped_faces, walk ? 13u : 12u);
+  }
 }
 
 TEST(KRing, RingDistancesGrowByOne) {

@@ -1,38 +1,10 @@
 // Concurrent union-find over vertices; see components.hpp.
 #include "kernels/topology/components.hpp"
 
-#include <atomic>
-
 #include "kernels/core/parallel.hpp"
+#include "kernels/core/union_find.hpp"
 
 namespace lode::kernels {
-namespace {
-
-uint32_t find_root(std::vector<uint32_t>& parent, uint32_t x) {
-  for (;;) {
-    const uint32_t p = std::atomic_ref<uint32_t>(parent[x]).load(std::memory_order_relaxed);
-    if (p == x) return x;
-    // Path halving; a lost race only skips a shortcut, never breaks the forest.
-    const uint32_t gp = std::atomic_ref<uint32_t>(parent[p]).load(std::memory_order_relaxed);
-    uint32_t expected = p;
-    std::atomic_ref<uint32_t>(parent[x]).compare_exchange_weak(expected, gp, std::memory_order_relaxed);
-    x = gp;
-  }
-}
-
-void unite(std::vector<uint32_t>& parent, uint32_t a, uint32_t b) {
-  for (;;) {
-    a = find_root(parent, a);
-    b = find_root(parent, b);
-    if (a == b) return;
-    if (a < b) std::swap(a, b);  // link the larger root under the smaller
-    uint32_t expected = a;
-    if (std::atomic_ref<uint32_t>(parent[a]).compare_exchange_strong(expected, b, std::memory_order_relaxed)) return;
-  }
-}
-
-}  // namespace
-
 Components connected_components(std::span<const uint32_t> tri, std::size_t num_vertices) {
   const std::size_t nf = tri.size() / 3;
   std::vector<uint32_t> parent(num_vertices);

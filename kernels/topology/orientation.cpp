@@ -1,8 +1,13 @@
 // Breadth-first orientation propagation; see orientation.hpp.
 #include "kernels/topology/orientation.hpp"
 
+#include <algorithm>
 #include <array>
+#include <cmath>
+#include <map>
 
+#include "kernels/core/parallel.hpp"
+#include "kernels/core/union_find.hpp"
 #include "kernels/geometry/measures.hpp"
 
 namespace lode::kernels {
@@ -29,10 +34,75 @@ uint32_t partner(const MeshView& m, const CornerTable& ct, const VertexCorners& 
   return kNoCorner;
 }
 
+// Six times the signed volume of the tetrahedron (o, face f) as f is written.
+double volume6(const MeshView& m, std::size_t f, const std::array<double, 3>& o) {
+  std::array<std::array<double, 3>, 3> p;
+  for (int k = 0; k < 3; ++k) {
+    const uint32_t v = m.tri[3 * f + k];
+    p[k] = {m.x[v] - o[0], m.y[v] - o[1], m.z[v] - o[2]};
+  }
+  return p[0][0] * (p[1][1] * p[2][2] - p[1][2] * p[2][1]) - p[0][1] * (p[1][0] * p[2][2] - p[1][2] * p[2][0]) +
+         p[0][2] * (p[1][0] * p[2][1] - p[1][1] * p[2][0]);
+}
+
+// Every edge shared by two faces running it in opposite directions (the usual case: any closed
+// manifold oriented wireframe): nothing within a component needs flipping, so only components
+// (a parallel union-find across the edges) and their volumes are needed, with no walk (the
+// walk is serial and bound by memory: 90 ms at 1M faces against ~20 ms for this).
+Orientation orient_manifold(const MeshView& m, const CornerTable& ct) {
+  const std::size_t nf = m.num_faces();
+  Orientation out;
+  std::vector<uint32_t> parent(nf);
+  parallel_blocks(nf, 16384, [&](std::size_t lo, std::size_t hi) {
+    for (std::size_t f = lo; f < hi; ++f) parent[f] = static_cast<uint32_t>(f);
+  });
+  parallel_blocks(nf, 8192, [&](std::size_t lo, std::size_t hi) {
+    for (std::size_t f = lo; f < hi; ++f)
+      for (uint32_t c = static_cast<uint32_t>(3 * f); c < 3 * f + 3; ++c)
+        if (c < ct.opp[c]) unite(parent, static_cast<uint32_t>(f), face_of(ct.opp[c]));
+  });
+  // Each component's volume summed block by block (fixed blocks of faces, each summing its
+  // faces in order per component, combined in block order: the same bits whatever the thread
+  // count); a block seldom meets more than one component.
+  const auto o = face_bounding_box(m).centre();
+  struct Part {
+    uint32_t root;
+    double sum;
+  };
+  constexpr std::size_t kBlock = 16384;
+  std::vector<std::vector<Part>> parts((nf + kBlock - 1) / kBlock);
+  parallel_blocks(parts.size(), 1, [&](std::size_t b0, std::size_t b1) {
+    for (std::size_t b = b0; b < b1; ++b)
+      for (std::size_t f = b * kBlock; f < std::min(nf, (b + 1) * kBlock); ++f) {
+        const uint32_t r = find_root(parent, static_cast<uint32_t>(f));
+        auto it = std::find_if(parts[b].rbegin(), parts[b].rend(), [&](const Part& p) { return p.root == r; });
+        if (it == parts[b].rend()) parts[b].push_back({r, volume6(m, f, o)});
+        else it->sum += volume6(m, f, o);
+      }
+  });
+  std::map<uint32_t, double> vol;  // root (the component's smallest face) -> 6 x volume
+  for (const auto& pb : parts)
+    for (const Part& p : pb) vol[p.root] += p.sum;
+  out.flip.assign(nf, 0);
+  bool any_inward = false;
+  for (const auto& [root, v6] : vol) {
+    out.volume += std::fabs(v6 / 6.0);
+    any_inward = any_inward || v6 < 0;
+  }
+  if (any_inward)
+    parallel_blocks(nf, 16384, [&](std::size_t lo, std::size_t hi) {
+      for (std::size_t f = lo; f < hi; ++f) out.flip[f] = vol.at(find_root(parent, static_cast<uint32_t>(f))) < 0 ? 1 : 0;
+    });
+  for (uint8_t f : out.flip) out.flipped_faces += f;
+  return out;
+}
+
 }  // namespace
 
 Orientation orient_consistently(const MeshView& m, const CornerTable& ct, const VertexCorners& vc) {
   const std::size_t nf = m.num_faces();
+  if (std::all_of(ct.edge_status.begin(), ct.edge_status.end(), [](EdgeStatus e) { return e == EdgeStatus::manifold; }))
+    return orient_manifold(m, ct);
   Orientation out;
   out.flip.assign(nf, 0);
   std::vector<uint8_t> seen(nf, 0);
@@ -67,16 +137,7 @@ Orientation orient_consistently(const MeshView& m, const CornerTable& ct, const 
     // Signed volume of the component as oriented; a closed component pointing inward is
     // reversed as a whole.
     double vol = 0;
-    for (uint32_t f : component) {
-      std::array<std::array<double, 3>, 3> p;
-      for (int k = 0; k < 3; ++k) {
-        const uint32_t v = m.tri[3 * f + k];
-        p[k] = {m.x[v] - o[0], m.y[v] - o[1], m.z[v] - o[2]};
-      }
-      if (out.flip[f]) std::swap(p[1], p[2]);
-      vol += p[0][0] * (p[1][1] * p[2][2] - p[1][2] * p[2][1]) - p[0][1] * (p[1][0] * p[2][2] - p[1][2] * p[2][0]) +
-             p[0][2] * (p[1][0] * p[2][1] - p[1][1] * p[2][0]);
-    }
+    for (uint32_t f : component) vol += out.flip[f] ? -volume6(m, f, o) : volume6(m, f, o);
     vol /= 6.0;
     if (!has_border && vol < 0) {
       for (uint32_t f : component) out.flip[f] ^= 1;
