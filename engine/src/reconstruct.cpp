@@ -12,6 +12,7 @@
 #include "engine/src/stage_clock.hpp"
 #include "kernels/core/huge_page_allocator.hpp"
 #include "kernels/core/parallel.hpp"
+#include "kernels/core/union_find.hpp"
 #include "kernels/edit/edit_mesh.hpp"
 #include "kernels/field/level_set.hpp"
 #include "kernels/geometry/closest_point.hpp"
@@ -317,24 +318,31 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
         while (par[x] != x) x = par[x] = par[par[x]];
         return x;
       };
-      std::vector<uint32_t> ipar(input.num_faces());
-      for (uint32_t f = 0; f < ipar.size(); ++f) ipar[f] = f;
-      for (uint32_t c = 0; c < ict.opp.size(); ++c) {
-        if (ict.edge_status[c] != EdgeStatus::manifold) continue;
-        const uint32_t f = face_of(c), g = face_of(ict.opp[c]);
-        const auto n1 = fnormal(input, f), n2 = fnormal(input, g);
-        if (n1[0] * n2[0] + n1[1] * n2[1] + n1[2] * n2[2] < cos_limit) continue;
-        const uint32_t a = find(ipar, f), b = find(ipar, g);
-        if (a != b) ipar[std::max(a, b)] = std::min(a, b);
+      // Regions matter only where feature lines part them (no segments: one region). Joined
+      // in parallel (the union-find's roots are each set's smallest face whatever the order),
+      // numbered in face order.
+      std::vector<uint32_t> region_id, root_region;
+      uint32_t nregions = 1;
+      if (segments.size() > 0) {
+        std::vector<uint32_t> ipar(input.num_faces());
+        for (uint32_t f = 0; f < ipar.size(); ++f) ipar[f] = f;
+        parallel_blocks(ict.opp.size(), 16384, [&](std::size_t lo, std::size_t hi) {
+          for (std::size_t c = lo; c < hi; ++c) {
+            if (ict.edge_status[c] != EdgeStatus::manifold || c > ict.opp[c]) continue;
+            const uint32_t f = face_of(static_cast<uint32_t>(c)), g = face_of(ict.opp[c]);
+            const auto n1 = fnormal(input, f), n2 = fnormal(input, g);
+            if (n1[0] * n2[0] + n1[1] * n2[1] + n1[2] * n2[2] >= cos_limit) unite(ipar, f, g);
+          }
+        });
+        region_id.assign(input.num_faces(), 0), root_region.assign(input.num_faces(), kNoVertex);
+        nregions = 0;
+        for (uint32_t f = 0; f < input.num_faces(); ++f) {
+          const uint32_t r = find_root(ipar, f);
+          if (root_region[r] == kNoVertex) root_region[r] = nregions++;
+          region_id[f] = root_region[r];
+        }
       }
-      std::vector<uint32_t> region_id(input.num_faces(), 0), root_region(input.num_faces(), kNoVertex);
-      uint32_t nregions = 0;
-      for (uint32_t f = 0; f < input.num_faces(); ++f) {
-        const uint32_t r = find(ipar, f);
-        if (root_region[r] == kNoVertex) root_region[r] = nregions++;
-        region_id[f] = root_region[r];
-      }
-      if (nregions > 1 && segments.size() > 0) {
+      if (nregions > 1) {
         // Output patches: faces joined across edges that are not on a feature segment.
         std::vector<uint32_t> opar(m.num_faces());
         for (uint32_t f = 0; f < opar.size(); ++f) opar[f] = f;
