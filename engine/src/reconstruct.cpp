@@ -618,7 +618,9 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
   // 4. Report.
   {
     auto t_rep = Clock::now();
-    const Scene out_scene(view(m));
+    // Asked 1.5M queries at 1M faces, once: Embree's Morton builder (0.05-0.09 s instead of
+    // 0.15-0.18 s for the SAH tree; the queries took no longer, measured interleaved).
+    const Scene out_scene(view(m), SceneBuild::fast_build);
     rep.timings_s.emplace_back("report.scene", since(t_rep)), t_rep = Clock::now();
     HugeDoubles x, y, z;
     samples(input, x, y, z);
