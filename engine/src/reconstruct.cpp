@@ -128,7 +128,9 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
   rep.timings_s.emplace_back("input.topology", since(t_in)), t_in = Clock::now();
   // The input's closest-point index: the sign test below (for a valid input), the remesh and
   // the report all use it, so it is built once.
-  const Scene target(in);
+  // Embree's Morton builder: 0.10 s instead of 0.20-0.21 s for the SAH tree at 1M faces, for
+  // projections ~0.02 s slower in all (measured interleaved); every build answers the same.
+  const Scene target(in, SceneBuild::fast_build);
   rep.timings_s.emplace_back("input.scene", since(t_in)), t_in = Clock::now();
 
   // 1. Signed distance band and its zero level. Quads of side h split into two triangles have
