@@ -3,14 +3,21 @@
 
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <functional>
+#include <random>
 
 #include "lode/check.hpp"
 #include "lode/generate.hpp"
 #include "lode/loft.hpp"
+#include "lode/reconstruct.hpp"
 #include "lode/repair.hpp"
 #include "lode/snap.hpp"
 #include "lode/update.hpp"
+#include "engine/src/mesh_view.hpp"
+#include "kernels/core/huge_page_allocator.hpp"
+#include "kernels/core/radix_sort.hpp"
+#include "kernels/geometry/measures.hpp"
 
 using namespace lode;
 
@@ -51,6 +58,38 @@ TEST(Determinism, Update) {
   bi.energy = Energy::bilaplacian;
   bi.adaptive_rings = true;
   same_with_1_2_8_threads([&] { return update(m, l, bi).mesh; });
+}
+
+// The remesh decides its flips and its moves in parallel; the band, its radix sort.
+TEST(Determinism, Reconstruct) {
+  const Mesh in = generate_orebody(body());
+  ReconstructParams p;
+  p.edge = kernels::mean_edge_length(view(in));
+  same_with_1_2_8_threads([&] { return reconstruct(in, p).mesh; });
+}
+
+// The band's radix sort against std::stable_sort, with 1, 2 and 8 threads: keys with many
+// repeats, records carrying their input position (stability shows).
+TEST(Determinism, RadixSortIsStable) {
+  struct Rec {
+    uint64_t key;
+    uint32_t at;
+    bool operator==(const Rec&) const = default;
+  };
+  using Recs = std::vector<Rec, kernels::HugePageAllocator<Rec>>;
+  std::mt19937_64 rng(7);
+  for (int bits : {1, 11, 15, 23, 40}) {
+    Recs in(300000);
+    for (uint32_t i = 0; i < in.size(); ++i) in[i] = {rng() & ((uint64_t{1} << bits) - 1) & (rng() | 0xFFull), i};
+    Recs expected = in;
+    std::stable_sort(expected.begin(), expected.end(), [](const Rec& a, const Rec& b) { return a.key < b.key; });
+    for (std::size_t t : {1u, 2u, 8u}) {
+      tbb::global_control limit(tbb::global_control::max_allowed_parallelism, t);
+      Recs got = in, tmp;
+      kernels::stable_radix_sort(got, tmp, [](const Rec& r) { return r.key; }, bits);
+      EXPECT_TRUE(got == expected) << bits << " bits, " << t << " threads";
+    }
+  }
 }
 
 TEST(Determinism, SnapAndClip) {

@@ -1,7 +1,6 @@
 // Exact narrow-band distance by per-leaf binning of faces; see band_distance.hpp.
 #include "kernels/field/band_distance.hpp"
 
-#include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <cassert>
@@ -10,6 +9,7 @@
 
 #include "kernels/core/huge_page_allocator.hpp"
 #include "kernels/core/parallel.hpp"
+#include "kernels/core/radix_sort.hpp"
 #include "kernels/geometry/closest_point.hpp"
 #include "kernels/topology/corner_table.hpp"
 
@@ -218,9 +218,27 @@ DistanceBand band_distance(const MeshView& m, const std::array<double, 3>& o, do
     }
   });
   count = {};
-  // Unique (key, face) pairs: the sorted order is the same whatever the threads.
-  tbb::parallel_sort(pairs.begin(), pairs.end(),
-                     [](const Pair& a, const Pair& b) { return a.key < b.key || (a.key == b.key && a.face < b.face); });
+  // Into (leaf, face) order: the pairs are written in face order, so a stable sort on the leaf
+  // alone gives it. The leaves' keys, renumbered densely over the range the pairs use, take a
+  // few radix passes (2 of 11 bits on the 1M lens: 0.12 s -> ~0.04 s against a comparison sort
+  // of the pairs).
+  {
+    constexpr uint64_t mask = (uint64_t{1} << 21) - 1;
+    uint64_t lo[3] = {mask, mask, mask}, hi[3] = {0, 0, 0};
+    for (const Pair& p : pairs)
+      for (int k = 0; k < 3; ++k) {
+        const uint64_t c = (p.key >> (42 - 21 * k)) & mask;
+        lo[k] = std::min(lo[k], c), hi[k] = std::max(hi[k], c);
+      }
+    const uint64_t ny = hi[1] - lo[1] + 1, nz = hi[2] - lo[2] + 1, nx = pairs.empty() ? 1 : hi[0] - lo[0] + 1;
+    auto dense = [&](const Pair& p) {
+      return (((p.key >> 42) & mask) - lo[0]) * ny * nz + (((p.key >> 21) & mask) - lo[1]) * nz + ((p.key & mask) - lo[2]);
+    };
+    int bits = 0;
+    while (bits < 64 && (uint64_t{1} << bits) < nx * ny * nz) ++bits;
+    std::vector<Pair, HugePageAllocator<Pair>> tmp;
+    stable_radix_sort(pairs, tmp, dense, bits);
+  }
   band.leaf_face_pairs = pairs.size();
   std::vector<std::size_t> run;  // start of each leaf's pairs
   for (std::size_t i = 0; i < pairs.size(); ++i)

@@ -1,0 +1,54 @@
+// A stable least-significant-digit radix sort, parallel over fixed blocks (per-block bucket
+// counts, then a stable scatter from each block): a stable sort has one answer, so the result
+// does not depend on the thread count. For large arrays of records with small integer keys
+// (the distance band's leaf of each (leaf, face) pair), where a comparison sort spends
+// log2(n) passes over the data and this spends bits / kRadixBits.
+#pragma once
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "kernels/core/parallel.hpp"
+
+namespace lode::kernels {
+
+inline constexpr int kRadixBits = 11;  // 2048 buckets a pass: one block's counts stay in L1
+
+/// Sorts `data` stably by key(element), keys below 2^key_bits; `tmp` is scratch (resized).
+template <class Vec, class Key>
+void stable_radix_sort(Vec& data, Vec& tmp, Key&& key, int key_bits) {
+  constexpr std::size_t kBuckets = std::size_t{1} << kRadixBits;
+  constexpr std::size_t kBlocks = 64;
+  const std::size_t n = data.size();
+  if (n < 2 || key_bits <= 0) return;
+  tmp.resize(n);
+  const std::size_t block = (n + kBlocks - 1) / kBlocks;
+  std::vector<std::size_t> count(kBlocks * kBuckets);
+  for (int shift = 0; shift < key_bits; shift += kRadixBits) {
+    auto digit = [&](const auto& e) { return static_cast<std::size_t>((key(e) >> shift) & (kBuckets - 1)); };
+    std::fill(count.begin(), count.end(), 0);
+    parallel_blocks(kBlocks, 1, [&](std::size_t b0, std::size_t b1) {
+      for (std::size_t b = b0; b < b1; ++b)
+        for (std::size_t i = b * block; i < std::min(n, (b + 1) * block); ++i) ++count[b * kBuckets + digit(data[i])];
+    });
+    // Offsets: bucket by bucket, and within a bucket block by block (stability).
+    std::size_t sum = 0;
+    for (std::size_t d = 0; d < kBuckets; ++d)
+      for (std::size_t b = 0; b < kBlocks; ++b) {
+        const std::size_t c = count[b * kBuckets + d];
+        count[b * kBuckets + d] = sum;
+        sum += c;
+      }
+    parallel_blocks(kBlocks, 1, [&](std::size_t b0, std::size_t b1) {
+      for (std::size_t b = b0; b < b1; ++b) {
+        std::size_t* at = &count[b * kBuckets];
+        for (std::size_t i = b * block; i < std::min(n, (b + 1) * block); ++i) tmp[at[digit(data[i])]++] = data[i];
+      }
+    });
+    data.swap(tmp);
+  }
+}
+
+}  // namespace lode::kernels
