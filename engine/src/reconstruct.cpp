@@ -82,15 +82,17 @@ double min_angle(const Mesh& m, const std::array<uint32_t, 3>& p) {
 double min_angle(const Mesh& m, std::size_t f) { return min_angle(m, {m.tri[3 * f], m.tri[3 * f + 1], m.tri[3 * f + 2]}); }
 
 // Large arrays written whole and soon dropped (samples, distances, smoothed positions): on huge
-// pages (first-touch faults of 4 KiB pages are dear on the project's VM).
-using HugeDoubles = std::vector<double, kernels::HugePageAllocator<double>>;
+// pages (first-touch faults of 4 KiB pages are dear on the project's VM), and not zeroed first
+// (every one is filled by a parallel loop: its pages are touched by the threads that fill it).
+using HugeDoubles = std::vector<double, kernels::HugePageNoInitAllocator<double>>;
 
 // Sample points of a mesh: its vertices and face centroids.
 void samples(const Mesh& m, HugeDoubles& x, HugeDoubles& y, HugeDoubles& z) {
   const std::size_t nv = m.num_vertices(), nf = m.num_faces();
   x.resize(nv + nf), y.resize(nv + nf), z.resize(nv + nf);
-  std::copy(m.x.begin(), m.x.end(), x.begin()), std::copy(m.y.begin(), m.y.end(), y.begin());
-  std::copy(m.z.begin(), m.z.end(), z.begin());
+  parallel_blocks(nv, 16384, [&](std::size_t lo, std::size_t hi) {
+    for (std::size_t v = lo; v < hi; ++v) x[v] = m.x[v], y[v] = m.y[v], z[v] = m.z[v];
+  });
   parallel_blocks(nf, 16384, [&](std::size_t lo, std::size_t hi) {
     for (std::size_t f = lo; f < hi; ++f) {
       const uint32_t a = m.tri[3 * f], b = m.tri[3 * f + 1], c = m.tri[3 * f + 2];
@@ -399,7 +401,7 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     // (~90 MB at 1M faces, whose first touch in 4 KiB pages took ~0.1 s).
     HugeDoubles nx(free.size()), ny(free.size()), nz(free.size());
     on_face.assign(m.num_vertices(), kNoFace);
-    std::vector<std::array<double, 3>, kernels::HugePageAllocator<std::array<double, 3>>> start_normal;
+    std::vector<std::array<double, 3>, kernels::HugePageNoInitAllocator<std::array<double, 3>>> start_normal;
     HugeDoubles start_x, start_y, start_z;
     std::vector<uint8_t> moved;
     std::vector<SurfacePoint, kernels::HugePageAllocator<SurfacePoint>> proj(free.size());

@@ -12,6 +12,8 @@
 #include <cstdint>
 #include <cstdlib>
 #include <new>
+#include <type_traits>
+#include <utility>
 
 namespace lode::kernels {
 
@@ -69,6 +71,27 @@ struct HugePageAllocator {
   template <class U>
   bool operator==(const HugePageAllocator<U>&) const noexcept {
     return true;
+  }
+};
+
+/// A HugePageAllocator whose vectors leave new elements of trivial types unwritten (vector(n) and
+/// resize(n) do not zero them; an explicit value, as in vector(n, 0), is still written): for
+/// arrays written whole by a parallel loop right after. Their pages are then first touched by
+/// the threads that fill them instead of by one thread's zeroing (which on the project's VM
+/// costs as much as the work that follows: a 50 MB array is ~12,000 faults when THP is short).
+template <class T>
+struct HugePageNoInitAllocator : HugePageAllocator<T> {
+  HugePageNoInitAllocator() noexcept = default;
+  template <class U>
+  HugePageNoInitAllocator(const HugePageNoInitAllocator<U>&) noexcept {}  // NOLINT: rebinding
+
+  template <class U>
+  void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
+    ::new (static_cast<void*>(p)) U;  // default-initialized: nothing written for a trivial U
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
   }
 };
 

@@ -206,7 +206,7 @@ DistanceBand band_distance(const MeshView& m, const std::array<double, 3>& o, do
     }
   });
   for (std::size_t f = 0; f < nf; ++f) count[f + 1] += count[f];
-  std::vector<Pair, HugePageAllocator<Pair>> pairs(count[nf]);
+  std::vector<Pair, HugePageNoInitAllocator<Pair>> pairs(count[nf]);  // every entry written below
   parallel_blocks(nf, 16384, [&](std::size_t lo, std::size_t hi) {
     for (std::size_t f = lo; f < hi; ++f) {
       if (count[f + 1] == count[f]) continue;
@@ -236,7 +236,7 @@ DistanceBand band_distance(const MeshView& m, const std::array<double, 3>& o, do
     };
     int bits = 0;
     while (bits < 64 && (uint64_t{1} << bits) < nx * ny * nz) ++bits;
-    std::vector<Pair, HugePageAllocator<Pair>> tmp;
+    std::vector<Pair, HugePageNoInitAllocator<Pair>> tmp;
     stable_radix_sort(pairs, tmp, dense, bits);
   }
   band.leaf_face_pairs = pairs.size();
