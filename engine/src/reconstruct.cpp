@@ -153,7 +153,7 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     valid_closed = n[0] != 0 || n[1] != 0 || n[2] != 0;
   }
   rep.timings_s.emplace_back("input.validity", since(t_in)), t_in = Clock::now();
-  if (valid_closed) valid_closed = self_intersections(in, {.max_pairs = 1}).empty();
+  if (valid_closed) valid_closed = self_intersections(in, {.max_pairs = 1, .vertex_corners = &ivc}).empty();
   rep.timings_s.emplace_back("input.self_intersections", since(t_in)), t_in = Clock::now();
   PseudoNormals normals;
   if (valid_closed) {
@@ -286,6 +286,9 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
   // Per output vertex: the input face it sits on, where the last move put it at its projection
   // onto that face (kNoFace otherwise); the report measures those vertices against that face.
   std::vector<uint32_t> on_face;
+  // The output's vertex-corner incidence, once its faces are final (after the flips): the
+  // self-intersection rounds and the report's topology share it.
+  VertexCorners ovc;
   {
     CornerTable ct = build_corner_table(m.tri, m.num_vertices());
     // Lock feature vertices: every vertex within 1e-9 of a snapped feature segment, found as
@@ -590,11 +593,12 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
       accept_s += since(t0);
     }
     t0 = Clock::now();
+    ovc = build_vertex_corners(m.tri, m.num_vertices());
     // Where relaxation pushed one sheet through another (thin parts, thinner than a cell, whose
     // sides the projection pulls together), the level set's positions come back around the
     // faces involved, widening until nothing intersects; the level set itself had no crossings.
     for (int round = 0; round < 6; ++round) {
-      const auto pairs = self_intersections(view(m));
+      const auto pairs = self_intersections(view(m), {.vertex_corners = &ovc});
       if (pairs.empty()) {
         found_self_intersection_free = true;
         break;
@@ -723,7 +727,6 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     // full check (components, loops, duplicates, area: ~0.1 s at 1M faces) is not reported
     // here. The remesh's last pass already searched the whole output for intersecting pairs
     // and found none, and nothing moved since: that search is not repeated (~0.2 s at 1M).
-    const VertexCorners ovc = build_vertex_corners(m.tri, m.num_vertices());
     const CornerTable oct = build_corner_table(m.tri, ovc);
     rep.closed = m.num_faces() > 0 && std::none_of(oct.edge_status.begin(), oct.edge_status.end(),
                                                    [](EdgeStatus e) { return e == EdgeStatus::border; });
@@ -731,7 +734,7 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
                                 [](EdgeStatus e) { return e == EdgeStatus::non_manifold; }) &&
                    non_manifold_vertices(m.tri, ovc).empty();
     rep.volume_after = orient_consistently(view(m), oct, ovc).volume;
-    rep.self_intersecting_pairs = found_self_intersection_free ? 0 : self_intersections(view(m)).size();
+    rep.self_intersecting_pairs = found_self_intersection_free ? 0 : self_intersections(view(m), {.vertex_corners = &ovc}).size();
   }
   rep.output_vertices = m.num_vertices();
   rep.output_faces = m.num_faces();

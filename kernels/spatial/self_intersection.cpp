@@ -90,9 +90,11 @@ std::vector<uint32_t> faces_near(const MeshView& m, std::span<const uint32_t> su
 // with the dozen faces around its corners). The faces at each vertex come from a vertex ->
 // corner incidence over the whole mesh, so every face at the vertex is seen (a pinched vertex's
 // two fans fail the one-cycle condition).
-std::vector<uint8_t> certified_fans(const MeshView& m) {
+std::vector<uint8_t> certified_fans(const MeshView& m, const VertexCorners* given) {
   const std::size_t nv = m.num_vertices();
-  const VertexCorners vc = build_vertex_corners(m.tri, nv);
+  VertexCorners built;
+  if (!given) built = build_vertex_corners(m.tri, nv);
+  const VertexCorners& vc = given ? *given : built;
   std::vector<uint8_t> ok(nv, 0);
   parallel_blocks(nv, 8192, [&](std::size_t lo, std::size_t hi) {
     uint32_t na[kMaxCertifiedFan], nb[kMaxCertifiedFan];
@@ -130,7 +132,7 @@ std::vector<std::pair<uint32_t, uint32_t>> self_intersections(const MeshView& me
                                                               const SelfIntersectionOptions& options) {
   if (mesh.num_faces() < 2) return {};
   const FaceBoxTree tree(mesh);
-  const std::vector<uint8_t> certified = certified_fans(mesh);
+  const std::vector<uint8_t> certified = certified_fans(mesh, options.vertex_corners);
   const PairTest test{mesh, options.skip_face, certified};
   // Each leaf queries the leaves from its own on, so every overlapping pair of faces is met
   // once; one query per leaf instead of per face opens far fewer nodes.

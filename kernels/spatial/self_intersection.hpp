@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "kernels/core/mesh_view.hpp"
+#include "kernels/topology/corner_table.hpp"
 
 namespace lode::kernels {
 
@@ -20,6 +21,9 @@ struct SelfIntersectionOptions {
   std::size_t max_pairs = std::numeric_limits<std::size_t>::max();
   /// Faces to ignore (non-zero entry): deleted or degenerate faces. Empty: none.
   std::span<const uint8_t> skip_face = {};
+  /// The mesh's vertex-to-corner incidence, when the caller has it (else built here, ~30 ms at
+  /// 1M faces); it must describe the mesh's current faces.
+  const VertexCorners* vertex_corners = nullptr;
 };
 
 /// Every pair of faces (f, g), f < g, that intersect improperly, sorted.
