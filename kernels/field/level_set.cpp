@@ -50,27 +50,42 @@ void extract(openvdb::FloatGrid& grid, const std::array<double, 3>& o, FieldSurf
   std::vector<openvdb::Vec3I> tris;
   std::vector<openvdb::Vec4I> quads;
   openvdb::tools::volumeToMesh(grid, points, tris, quads, 0.0, 0.0, true);
+  // Copied and split in parallel, each element at its own place (the same arrays as a loop).
   out.x.resize(points.size()), out.y.resize(points.size()), out.z.resize(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    out.x[i] = o[0] + static_cast<double>(points[i].x());
-    out.y[i] = o[1] + static_cast<double>(points[i].y());
-    out.z[i] = o[2] + static_cast<double>(points[i].z());
-  }
+  parallel_blocks(points.size(), 16384, [&](std::size_t lo, std::size_t hi) {
+    for (std::size_t i = lo; i < hi; ++i) {
+      out.x[i] = o[0] + static_cast<double>(points[i].x());
+      out.y[i] = o[1] + static_cast<double>(points[i].y());
+      out.z[i] = o[2] + static_cast<double>(points[i].z());
+    }
+  });
   auto d2 = [&](uint32_t a, uint32_t b) {
     const double dx = out.x[a] - out.x[b], dy = out.y[a] - out.y[b], dz = out.z[a] - out.z[b];
     return dx * dx + dy * dy + dz * dz;
   };
-  out.tri.reserve(3 * (tris.size() + 2 * quads.size()));
   // volumeToMesh orients faces with the normal toward increasing values (outward for a level set
   // negative inside) but in clockwise order; Lode's faces are counter-clockwise from outside.
-  for (const auto& t : tris) out.tri.insert(out.tri.end(), {t[0], t[2], t[1]});
-  for (const auto& q : quads) {
-    if (d2(q[0], q[2]) <= d2(q[1], q[3])) {
-      out.tri.insert(out.tri.end(), {q[0], q[2], q[1], q[0], q[3], q[2]});
-    } else {
-      out.tri.insert(out.tri.end(), {q[0], q[3], q[1], q[1], q[3], q[2]});
+  // Quads are split along their shorter diagonal.
+  const std::size_t nt = tris.size();
+  out.tri.resize(3 * (nt + 2 * quads.size()));
+  parallel_blocks(nt, 16384, [&](std::size_t lo, std::size_t hi) {
+    for (std::size_t i = lo; i < hi; ++i) {
+      const auto& t = tris[i];
+      uint32_t* w = &out.tri[3 * i];
+      w[0] = t[0], w[1] = t[2], w[2] = t[1];
     }
-  }
+  });
+  parallel_blocks(quads.size(), 16384, [&](std::size_t lo, std::size_t hi) {
+    for (std::size_t i = lo; i < hi; ++i) {
+      const auto& q = quads[i];
+      uint32_t* w = &out.tri[3 * nt + 6 * i];
+      if (d2(q[0], q[2]) <= d2(q[1], q[3])) {
+        w[0] = q[0], w[1] = q[2], w[2] = q[1], w[3] = q[0], w[4] = q[3], w[5] = q[2];
+      } else {
+        w[0] = q[0], w[1] = q[3], w[2] = q[1], w[3] = q[1], w[4] = q[3], w[5] = q[2];
+      }
+    }
+  });
 }
 
 // Signs of the inactive voxels of a distance band's leaves (all at least half_width voxels from
