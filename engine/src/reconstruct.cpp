@@ -412,11 +412,12 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     double flips_s = 0, smooth_s = 0, project_s = 0, accept_s = 0, repair_s = 0;
     auto t0 = Clock::now();
     rep.timings_s.emplace_back("remesh.setup", since(clock_start_remesh));
+    // Faces per vertex, counted once: the flips keep it up to date.
+    std::vector<uint32_t> valence(m.num_vertices(), 0);
+    for (uint32_t v : m.tri) ++valence[v];
     for (int it = 0; it < p.relax_iterations; ++it) {
       t0 = Clock::now();
       // Flips toward valence 6 between nearly coplanar faces (never across a crease).
-      std::vector<uint32_t> valence(m.num_vertices(), 0);
-      for (uint32_t v : m.tri) ++valence[v];
       // Whether the edge of corner c should flip, with the valences and topology as they are.
       auto flip_wanted = [&](uint32_t c) {
         if (ct.edge_status[c] != EdgeStatus::manifold) return false;
@@ -487,11 +488,18 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
       // position: a bounded search (several times faster) that refuses the same moves.
       smooth_s += since(t0), t0 = Clock::now();
       const double max_move = 0.5 * rep.voxel;
-      double step = 0;
-      for (std::size_t i = 0; i < free.size(); ++i) {
-        const uint32_t v = free[i];
-        step = std::max(step, std::hypot(nx[i] - m.x[v], ny[i] - m.y[v], nz[i] - m.z[v]));
-      }
+      const double step = deterministic_reduce(
+          free.size(), 16384, 0.0,
+          [&](std::size_t lo, std::size_t hi) {
+            double s2 = 0;
+            for (std::size_t i = lo; i < hi; ++i) {
+              const uint32_t v = free[i];
+              const double dx = nx[i] - m.x[v], dy = ny[i] - m.y[v], dz = nz[i] - m.z[v];
+              s2 = std::max(s2, dx * dx + dy * dy + dz * dz);
+            }
+            return std::sqrt(s2);
+          },
+          [](double a, double b) { return std::max(a, b); });
       QueryOptions reach;
       reach.max_distance = (step + max_move) * (1 + 1e-9) + 1e-12 * diag;
       reach.coherent = true;  // the free vertices in id order: the level set's leaf by leaf order
