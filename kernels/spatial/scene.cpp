@@ -52,13 +52,12 @@ bool point_query_callback(RTCPointQueryFunctionArguments* args) {
   auto* st = static_cast<PointQueryState*>(args->userPtr);
   const MeshView& m = *st->mesh;
   bool shrunk = false;
-  const bool leaves = !(st->in_patch ? st->impl->patch_leaves : st->impl->base_leaves).order.empty();
   auto test = [&](uint32_t f) {
     const auto a = vertex(m, m.tri[3 * f]), b = vertex(m, m.tri[3 * f + 1]), c = vertex(m, m.tri[3 * f + 2]);
-    // In a leaf of 16 (Embree culled only the leaf), a face whose box is farther than the best so
-    // far cannot be closer or tie (the box's distance is a lower bound): skipped before the
-    // exact test.
-    if (leaves) {
+    // A face whose box is farther than the best so far cannot be closer or tie (the box's
+    // distance is a lower bound): skipped before the exact test. In a leaf of 16 Embree culled
+    // only the leaf; a triangle's own box is tighter than the BVH leaf it sits in too.
+    {
       double box_d2 = 0;
       for (int k = 0; k < 3; ++k) {
         const double lo = std::min({a[k], b[k], c[k]}), hi = std::max({a[k], b[k], c[k]});
@@ -530,7 +529,12 @@ void nearest_faces(const Scene::Impl& s, const MeshView& mesh, std::span<const d
     RTCPointQueryContext context;
     for (std::size_t j = lo; j < hi; ++j) {
       const std::size_t i = order.empty() ? j : order[j];
-      PointQueryState st{&s, false, &mesh, {x[i], y[i], z[i]}, std::numeric_limits<double>::infinity(), kNoFace, {}, s.radius_pad};
+      // A bounded search starts with its bound as the best so far, so faces whose boxes lie
+      // beyond it are skipped before the exact test (an answer beyond the bound is dropped).
+      const double bound2 = std::isfinite(options.max_distance)
+                                ? options.max_distance * options.max_distance * (1 + 1e-9)
+                                : std::numeric_limits<double>::infinity();
+      PointQueryState st{&s, false, &mesh, {x[i], y[i], z[i]}, bound2, kNoFace, {}, s.radius_pad};
       if (s.num_faces == 0) {
         done(i, st);
         continue;
