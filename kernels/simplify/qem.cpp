@@ -298,7 +298,7 @@ class Simplifier {
       opp_ = std::move(own_ct.opp);
       vcorner_ = std::move(own_ct.vcorner);
     }
-    const std::vector<EdgeStatus>& status = ct.edge_status;
+    const auto& status = ct.edge_status;
 
     vflag_.assign(nv_, 0);
     deg_.resize(nv_);
@@ -1428,7 +1428,7 @@ class Simplifier {
   using State = std::vector<T, HugePageAllocator<T>>;
   State<double> x_, y_, z_;
   State<uint32_t> tri_, deg_;
-  std::vector<uint32_t> opp_, vcorner_;  // taken over from the corner table (moved, not copied)
+  CornerTable::Array<uint32_t> opp_, vcorner_;  // taken over from the corner table (moved, not copied)
   State<uint8_t> vflag_, fdead_;
   mutable State<uint8_t> cert_;  // star certificates (star_cert)
   State<Quadric> q_;

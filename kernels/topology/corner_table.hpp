@@ -35,9 +35,13 @@ enum class EdgeStatus : uint8_t {
 };
 
 struct CornerTable {
-  std::vector<uint32_t> opp;          ///< 3F entries
-  std::vector<uint32_t> vcorner;      ///< V entries; kNoCorner for vertices in no face
-  std::vector<EdgeStatus> edge_status;///< 3F entries, per corner (the edge opposite it)
+  // On huge pages: a 1M-face table is 15 MB whose first touch, one 4 KiB page at a time, was
+  // the largest source of page faults left in `lode reconstruct` (three tables a run).
+  template <class T>
+  using Array = std::vector<T, HugePageAllocator<T>>;
+  Array<uint32_t> opp;          ///< 3F entries
+  Array<uint32_t> vcorner;      ///< V entries; kNoCorner for vertices in no face
+  Array<EdgeStatus> edge_status;///< 3F entries, per corner (the edge opposite it)
 
   [[nodiscard]] std::size_t num_corners() const noexcept { return opp.size(); }
 };
