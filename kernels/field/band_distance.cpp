@@ -317,8 +317,13 @@ DistanceBand band_distance(const MeshView& m, const std::array<double, 3>& o, do
                      static_cast<double>(org[1] + static_cast<int32_t>((at >> 3) & 7)),
                      static_cast<double>(org[2] + static_cast<int32_t>(at & 7))};
           const uint32_t f = best_face[at];
-          const IndexFace F = index_face(m, f, o, inv, hw);
-          if (inside_of(m, *normals, f, q, closest_point_on_triangle(q, F.a, F.b, F.c))) v = -v, ++inside[l];
+          // Only the face's corners in index coordinates (the rest of index_face is not needed).
+          P3 c[3];
+          for (int k = 0; k < 3; ++k) {
+            const uint32_t w = m.tri[3 * f + static_cast<uint32_t>(k)];
+            c[k] = {(m.x[w] - o[0]) * inv, (m.y[w] - o[1]) * inv, (m.z[w] - o[2]) * inv};
+          }
+          if (inside_of(m, *normals, f, q, closest_point_on_triangle(q, c[0], c[1], c[2]))) v = -v, ++inside[l];
         }
         out[at] = v;
       }
