@@ -246,7 +246,7 @@ DistanceBand band_distance(const MeshView& m, const std::array<double, 3>& o, do
   const std::size_t nleaves = run.size();
   run.push_back(pairs.size());
   band.leaf.resize(nleaves);
-  band.value.assign(nleaves * kBandLeafVoxels, std::numeric_limits<float>::infinity());
+  band.value.resize(nleaves * kBandLeafVoxels);  // written below, leaf by leaf, in parallel
   std::vector<std::size_t> active(nleaves, 0), inside(nleaves, 0), evaluations(nleaves, 0);
 
   // 2. Per leaf: the least distance of each voxel over the leaf's faces, then its sign.
@@ -309,7 +309,10 @@ DistanceBand band_distance(const MeshView& m, const std::array<double, 3>& o, do
       evaluations[l] = evals;
       float* out = band.value.data() + l * kBandLeafVoxels;
       for (std::size_t at = 0; at < kBandLeafVoxels; ++at) {
-        if (best_face[at] == kNoCorner) continue;
+        if (best_face[at] == kNoCorner) {
+          out[at] = std::numeric_limits<float>::infinity();  // outside the band
+          continue;
+        }
         ++active[l];
         float v = static_cast<float>(std::sqrt(best[at]) * voxel);
         if (normals) {

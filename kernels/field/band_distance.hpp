@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "kernels/core/huge_page_allocator.hpp"
 #include "kernels/core/mesh_view.hpp"
 #include "kernels/spatial/signed_distance.hpp"
 
@@ -36,7 +37,8 @@ struct DistanceBand {
   std::vector<std::array<int32_t, 3>> leaf;
   /// kBandLeafVoxels per leaf: distance in model units (negative inside when signed) for a voxel
   /// within the band, +infinity for one outside it.
-  std::vector<float> value;
+  /// (Huge pages, and not zeroed first: every entry is written by the leaf's own pass.)
+  std::vector<float, HugePageNoInitAllocator<float>> value;
   std::size_t active_voxels = 0, inside_voxels = 0;
   std::size_t leaf_face_pairs = 0;        ///< (leaf, face) pairs visited
   std::size_t distance_evaluations = 0;   ///< point-triangle distances computed
