@@ -19,6 +19,7 @@
 
 #include "kernels/core/huge_page_allocator.hpp"
 #include "kernels/core/parallel.hpp"
+#include "kernels/core/radix_sort.hpp"
 #include "kernels/geometry/predicates.hpp"
 #include "kernels/geometry/tri_tri_intersect.hpp"
 #include "kernels/geometry/vec3.hpp"
@@ -166,26 +167,6 @@ inline void grow(FBox& b, const FBox& o) noexcept {
   for (int k = 0; k < 3; ++k) b.lo[k] = std::min(b.lo[k], o.lo[k]), b.hi[k] = std::max(b.hi[k], o.hi[k]);
 }
 constexpr FBox kEmptyBox{{kInfF, kInfF, kInfF}, {-kInfF, -kInfF, -kInfF}};
-
-/// Stable LSD radix sort of (key, value) pairs by a 32-bit key: ties keep their order.
-void radix_sort(std::vector<std::pair<uint32_t, uint32_t>>& a, std::vector<std::pair<uint32_t, uint32_t>>& tmp) {
-  tmp.resize(a.size());
-  constexpr int kBits = 11;
-  constexpr uint32_t kBuckets = 1u << kBits;
-  std::vector<uint32_t> count(kBuckets);
-  for (int shift = 0; shift < 32; shift += kBits) {
-    std::fill(count.begin(), count.end(), 0u);
-    for (const auto& e : a) ++count[(e.first >> shift) & (kBuckets - 1)];
-    uint32_t sum = 0;
-    for (auto& c : count) {
-      const uint32_t n = c;
-      c = sum;
-      sum += n;
-    }
-    for (const auto& e : a) tmp[count[(e.first >> shift) & (kBuckets - 1)]++] = e;
-    a.swap(tmp);
-  }
-}
 
 uint32_t float_key(float f) noexcept {
   uint32_t k;
@@ -1254,7 +1235,8 @@ class Simplifier {
       }
       if (order.empty()) break;
       stats_.rounds = round;
-      radix_sort(order, tmp);
+      // Stable on the cost: ties stay in vertex order.
+      stable_radix_sort(order, tmp, [](const std::pair<uint32_t, uint32_t>& e) { return uint64_t{e.first}; }, 32);
 
       // Pick, cheapest first, collapses whose ends are not in the one-rings of the ends of
       // those already picked and that share no opposite vertex with them, up to the round's
