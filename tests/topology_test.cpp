@@ -186,6 +186,36 @@ TEST(Orientation, TurnsInsideOutBodiesOnBothPaths) {
   }
 }
 
+// Forty small bodies with their faces interleaved (every block meets all of them), every third
+// inside out: each inverted body's faces turn, the volume is the sum.
+TEST(Orientation, ManyInterleavedBodies) {
+  constexpr int kBodies = 40;
+  Mesh m;
+  std::vector<Mesh> boxes;
+  std::vector<uint32_t> off;
+  double volume = 0;
+  for (int k = 0; k < kBodies; ++k) {
+    const double x0 = 500000 + 10.0 * k, y0 = 7000000, s = 1.0 + 0.1 * k;
+    boxes.push_back(test::make_box(x0, y0, 0, x0 + s, y0 + s, s));
+    volume += s * s * s;
+    off.push_back(static_cast<uint32_t>(m.num_vertices()));
+    for (std::size_t i = 0; i < boxes.back().num_vertices(); ++i) m.add_vertex(boxes.back().x[i], boxes.back().y[i], boxes.back().z[i]);
+  }
+  std::vector<int> body;
+  for (uint32_t f = 0; f < 12; ++f)
+    for (int k = 0; k < kBodies; ++k) {
+      const uint32_t* t = &boxes[k].tri[3 * f];
+      if (k % 3 == 0) m.add_face(off[k] + t[0], off[k] + t[2], off[k] + t[1]);
+      else m.add_face(off[k] + t[0], off[k] + t[1], off[k] + t[2]);
+      body.push_back(k);
+    }
+  const VertexCorners vc = build_vertex_corners(m.tri, m.num_vertices());
+  const CornerTable ct = build_corner_table(m.tri, vc);
+  const Orientation o = orient_consistently(view(m), ct, vc);
+  EXPECT_NEAR(o.volume, volume, 1e-6);
+  for (std::size_t f = 0; f < m.num_faces(); ++f) EXPECT_EQ(o.flip[f], body[f] % 3 == 0 ? 1 : 0) << "face " << f;
+}
+
 TEST(KRing, RingDistancesGrowByOne) {
   const Mesh m = make_grid(20, 20);
   const CornerTable ct = build_corner_table(m.tri, m.num_vertices());

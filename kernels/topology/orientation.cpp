@@ -1,10 +1,12 @@
-// Breadth-first orientation propagation; see orientation.hpp.
+// Orientation: a parallel union-find where every edge already agrees, else breadth-first
+// propagation; see orientation.hpp.
 #include "kernels/topology/orientation.hpp"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <map>
+#include <unordered_map>
 
 #include "kernels/core/parallel.hpp"
 #include "kernels/core/union_find.hpp"
@@ -72,13 +74,35 @@ Orientation orient_manifold(const MeshView& m, const CornerTable& ct) {
   constexpr std::size_t kBlock = 16384;
   std::vector<std::vector<Part>> parts((nf + kBlock - 1) / kBlock);
   parallel_blocks(parts.size(), 1, [&](std::size_t b0, std::size_t b1) {
-    for (std::size_t b = b0; b < b1; ++b)
+    std::unordered_map<uint32_t, std::size_t> where;  // root -> its part, once a block has many
+    for (std::size_t b = b0; b < b1; ++b) {
+      auto& pb = parts[b];
+      where.clear();
+      std::size_t last = 0;
       for (std::size_t f = b * kBlock; f < std::min(nf, (b + 1) * kBlock); ++f) {
         const uint32_t r = find_root(parent, static_cast<uint32_t>(f));
-        auto it = std::find_if(parts[b].rbegin(), parts[b].rend(), [&](const Part& p) { return p.root == r; });
-        if (it == parts[b].rend()) parts[b].push_back({r, volume6(m, f, o)});
-        else it->sum += volume6(m, f, o);
+        if (pb.empty() || pb[last].root != r) {
+          // Faces of one component come in runs, usually; a soup of many small bodies in
+          // shuffled order takes the map instead of a scan of every part so far.
+          std::size_t k = pb.size();
+          if (pb.size() <= 16) {
+            for (std::size_t i = 0; i < pb.size(); ++i)
+              if (pb[i].root == r) k = i;
+          } else {
+            if (where.empty())
+              for (std::size_t i = 0; i < pb.size(); ++i) where.emplace(pb[i].root, i);
+            const auto it = where.find(r);
+            if (it != where.end()) k = it->second;
+          }
+          if (k == pb.size()) {
+            pb.push_back({r, 0.0});
+            if (!where.empty()) where.emplace(r, k);
+          }
+          last = k;
+        }
+        pb[last].sum += volume6(m, f, o);
       }
+    }
   });
   std::map<uint32_t, double> vol;  // root (the component's smallest face) -> 6 x volume
   for (const auto& pb : parts)
