@@ -313,18 +313,7 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     std::vector<std::vector<uint32_t>> region_faces;  // per region: its faces' ids in the input
     {
       const double cos_limit = std::cos(p.feature_angle_deg * std::numbers::pi / 180);
-      auto fnormal = [](const Mesh& mm, uint32_t f) {
-        const uint32_t a = mm.tri[3 * f], b = mm.tri[3 * f + 1], c = mm.tri[3 * f + 2];
-        const double ux = mm.x[b] - mm.x[a], uy = mm.y[b] - mm.y[a], uz = mm.z[b] - mm.z[a];
-        const double vx = mm.x[c] - mm.x[a], vy = mm.y[c] - mm.y[a], vz = mm.z[c] - mm.z[a];
-        std::array<double, 3> n{uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx};
-        const double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-        return l > 0 ? std::array<double, 3>{n[0] / l, n[1] / l, n[2] / l} : n;
-      };
-      auto find = [](std::vector<uint32_t>& par, uint32_t x) {
-        while (par[x] != x) x = par[x] = par[par[x]];
-        return x;
-      };
+      auto fnormal = [](const Mesh& mm, uint32_t f) { return face_unit_normal(mm, mm.tri[3 * f], mm.tri[3 * f + 1], mm.tri[3 * f + 2]); };
       // Regions matter only where feature lines part them (no segments: one region). Joined
       // in parallel (the union-find's roots are each set's smallest face whatever the order),
       // numbered in face order.
@@ -361,8 +350,7 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
           const uint32_t a = m.tri[next_corner(c)], b = m.tri[prev_corner(c)];
           const std::array<double, 3> mid{0.5 * (m.x[a] + m.x[b]), 0.5 * (m.y[a] + m.y[b]), 0.5 * (m.z[a] + m.z[b])};
           if (locked[a] && locked[b] && segments.distance(mid, on_line) <= on_line) continue;  // a chain edge
-          const uint32_t x = find(opar, face_of(c)), y = find(opar, face_of(ct.opp[c]));
-          if (x != y) opar[std::max(x, y)] = std::min(x, y);
+          unite(opar, face_of(c), face_of(ct.opp[c]));
         }
         // Each patch takes the region most of its faces' centroids are closest to.
         std::vector<double> cx(m.num_faces()), cy(m.num_faces()), cz(m.num_faces());
@@ -374,14 +362,14 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
         target.closest_points(in, cx, cy, cz, near);
         std::map<std::pair<uint32_t, uint32_t>, uint32_t> votes;  // (patch root, region) -> count
         for (uint32_t f = 0; f < m.num_faces(); ++f)
-          if (near[f].face != kNoFace) ++votes[{find(opar, f), region_id[near[f].face]}];
+          if (near[f].face != kNoFace) ++votes[{find_root(opar, f), region_id[near[f].face]}];
         std::map<uint32_t, std::pair<uint32_t, uint32_t>> best;  // patch root -> (count, region)
         for (const auto& [key, n] : votes) {
           auto& b = best[key.first];
           if (n > b.first) b = {n, key.second};
         }
         std::vector<uint32_t> face_region(m.num_faces(), 0);
-        for (uint32_t f = 0; f < m.num_faces(); ++f) face_region[f] = best[find(opar, f)].second;
+        for (uint32_t f = 0; f < m.num_faces(); ++f) face_region[f] = best[find_root(opar, f)].second;
         for (uint32_t v : free) {
           const uint32_t c0 = ct.vcorner[v];
           if (c0 != kNoCorner) vertex_region[v] = face_region[face_of(c0)];
@@ -410,7 +398,7 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     std::vector<SurfacePoint, kernels::HugePageAllocator<SurfacePoint>> proj(free.size());
     // Where the remesh's time goes, summed over the passes (reported as remesh.* stages).
     double flips_s = 0, smooth_s = 0, project_s = 0, accept_s = 0, repair_s = 0;
-    auto t0 = Clock::now();
+    Clock::time_point t0;
     rep.timings_s.emplace_back("remesh.setup", since(clock_start_remesh));
     // Faces per vertex, counted once: the flips keep it up to date.
     std::vector<uint32_t> valence(m.num_vertices(), 0);
@@ -430,13 +418,7 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
         const int after = dev(valence[a] + 1) + dev(valence[b] - 1) + dev(valence[d] - 1) + dev(valence[e] + 1);
         if (after >= before) return false;
         // Nearly coplanar and the new diagonal keeps both faces facing the same way.
-        auto nrm = [&](uint32_t p0, uint32_t p1, uint32_t p2) {
-          const double ux = m.x[p1] - m.x[p0], uy = m.y[p1] - m.y[p0], uz = m.z[p1] - m.z[p0];
-          const double vx = m.x[p2] - m.x[p0], vy = m.y[p2] - m.y[p0], vz = m.z[p2] - m.z[p0];
-          std::array<double, 3> n{uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx};
-          const double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-          return l > 0 ? std::array<double, 3>{n[0] / l, n[1] / l, n[2] / l} : n;
-        };
+        auto nrm = [&](uint32_t p0, uint32_t p1, uint32_t p2) { return face_unit_normal(m, p0, p1, p2); };
         const auto n1 = nrm(a, b, d), n2 = nrm(e, d, b), m1 = nrm(a, b, e), m2 = nrm(e, d, a);
         auto dotn = [](const std::array<double, 3>& u, const std::array<double, 3>& w) { return u[0] * w[0] + u[1] * w[1] + u[2] * w[2]; };
         if (dotn(n1, n2) < 0.985 || dotn(m1, m2) < 0.985 || dotn(m1, n1) < 0.985) return false;

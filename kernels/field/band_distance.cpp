@@ -1,7 +1,6 @@
 // Exact narrow-band distance by per-leaf binning of faces; see band_distance.hpp.
 #include "kernels/field/band_distance.hpp"
 
-
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -64,13 +63,15 @@ struct IndexFace {
   bool ok = false;
 };
 
+// Corner k of face f in index coordinates.
+P3 index_corner(const MeshView& m, uint32_t f, int k, const std::array<double, 3>& o, double inv) {
+  const uint32_t v = m.tri[3 * f + static_cast<uint32_t>(k)];
+  return {(m.x[v] - o[0]) * inv, (m.y[v] - o[1]) * inv, (m.z[v] - o[2]) * inv};
+}
+
 IndexFace index_face(const MeshView& m, uint32_t f, const std::array<double, 3>& o, double inv, double hw) {
   IndexFace F;
-  P3* p[3] = {&F.a, &F.b, &F.c};
-  for (int k = 0; k < 3; ++k) {
-    const uint32_t v = m.tri[3 * f + static_cast<uint32_t>(k)];
-    *p[k] = {(m.x[v] - o[0]) * inv, (m.y[v] - o[1]) * inv, (m.z[v] - o[2]) * inv};
-  }
+  F.a = index_corner(m, f, 0, o, inv), F.b = index_corner(m, f, 1, o, inv), F.c = index_corner(m, f, 2, o, inv);
   for (int k = 0; k < 3; ++k) {
     F.lo[k] = std::min({F.a[k], F.b[k], F.c[k]});
     F.hi[k] = std::max({F.a[k], F.b[k], F.c[k]});
@@ -320,13 +321,10 @@ DistanceBand band_distance(const MeshView& m, const std::array<double, 3>& o, do
                      static_cast<double>(org[1] + static_cast<int32_t>((at >> 3) & 7)),
                      static_cast<double>(org[2] + static_cast<int32_t>(at & 7))};
           const uint32_t f = best_face[at];
-          // Only the face's corners in index coordinates (the rest of index_face is not needed).
-          P3 c[3];
-          for (int k = 0; k < 3; ++k) {
-            const uint32_t w = m.tri[3 * f + static_cast<uint32_t>(k)];
-            c[k] = {(m.x[w] - o[0]) * inv, (m.y[w] - o[1]) * inv, (m.z[w] - o[2]) * inv};
-          }
-          if (inside_of(m, *normals, f, q, closest_point_on_triangle(q, c[0], c[1], c[2]))) v = -v, ++inside[l];
+          // Only the face's corners (the rest of index_face is not needed).
+          const TrianglePoint tp = closest_point_on_triangle(q, index_corner(m, f, 0, o, inv), index_corner(m, f, 1, o, inv),
+                                                             index_corner(m, f, 2, o, inv));
+          if (inside_of(m, *normals, f, q, tp)) v = -v, ++inside[l];
         }
         out[at] = v;
       }

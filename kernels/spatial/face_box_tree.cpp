@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "kernels/core/parallel.hpp"
+#include "kernels/core/radix_sort.hpp"
 
 namespace lode::kernels {
 namespace {
@@ -26,30 +27,9 @@ FloatBox merge(const FloatBox& a, const FloatBox& b) {
   return r;
 }
 
-// Stable LSD radix sort of 64-bit keys on their upper 32 bits (30 used), three passes of 10 bits
-// (1024 buckets stay in the first-level cache; 32768 made the scatter miss on every key):
-// the input is in increasing face order, so equal codes stay in face order (deterministic).
+// Morton code in the upper 32 bits (30 used), position in the lower: sorted stably on the code
+// (kernels/core/radix_sort.hpp), equal codes stay in face order (deterministic).
 using Keys = std::vector<uint64_t, HugePageAllocator<uint64_t>>;
-
-void sort_by_code(Keys& keys) {
-  constexpr int kBits = 10;
-  constexpr std::size_t kBuckets = std::size_t{1} << kBits;
-  Keys tmp(keys.size());
-  std::vector<std::size_t> count(kBuckets);
-  for (int pass = 0; pass < 3; ++pass) {
-    const int shift = 32 + kBits * pass;
-    std::fill(count.begin(), count.end(), 0);
-    for (uint64_t k : keys) ++count[(k >> shift) & (kBuckets - 1)];
-    std::size_t sum = 0;
-    for (std::size_t& c : count) {
-      const std::size_t here = c;
-      c = sum;
-      sum += here;
-    }
-    for (uint64_t k : keys) tmp[count[(k >> shift) & (kBuckets - 1)]++] = k;
-    keys.swap(tmp);
-  }
-}
 
 }  // namespace
 
@@ -122,7 +102,8 @@ void morton_face_order(const MeshView& m, std::span<const uint32_t> faces, std::
       keys[i] = (static_cast<uint64_t>(code) << 32) | i;
     }
   });
-  sort_by_code(keys);
+  Keys tmp;
+  stable_radix_sort(keys, tmp, [](uint64_t k) { return k >> 32; }, 30);
   parallel_blocks(n, 8192, [&](std::size_t lo, std::size_t hi) {
     for (std::size_t p = lo; p < hi; ++p) out[p] = face_at(static_cast<uint32_t>(keys[p]));
   });

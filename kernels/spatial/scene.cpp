@@ -590,10 +590,6 @@ void Scene::closest_distances(const MeshView& mesh, std::span<const double> x, s
   });
 }
 
-namespace {
-
-}  // namespace
-
 void Scene::ray_hits(const MeshView& mesh, std::span<const double> x, std::span<const double> y,
                      std::span<const double> z, const std::array<double, 3>& direction, RaySense sense,
                      std::span<SurfacePoint> out, const QueryOptions& options) const {
