@@ -132,6 +132,15 @@ SimplifyResult simplify(const Mesh& input, const SimplifyParams& params) {
   QemResult q = simplify_qem(view(*mesh), locked, qp, &topology);
   if (q.stats.cancelled) throw Cancelled("simplify: cancelled during the collapses");
   clock.stage("collapse", 0.95);
+  const QemStats& ks = q.stats;
+  for (const auto& [name, secs] : {std::pair<const char*, double>{"collapse.setup", ks.seconds_setup},
+                                   {"collapse.select", ks.seconds_select},
+                                   {"collapse.check", ks.seconds_check},
+                                   {"collapse.grid", ks.seconds_grid},
+                                   {"collapse.self_intersection", ks.seconds_self_intersection},
+                                   {"collapse.apply", ks.seconds_apply},
+                                   {"collapse.output", ks.seconds_output}})
+    rep.timings_s.emplace_back(name, secs);
 
   res.mesh.x = std::move(q.x);
   res.mesh.y = std::move(q.y);

@@ -175,7 +175,8 @@ uint32_t float_key(float f) noexcept {
   return k;  // f >= 0: the bit pattern orders like the value
 }
 
-enum class Verdict : uint8_t { ok = 0, link, flip, quality, self_intersection, error };
+// deferred: valid, but the round's goal was reached by better-ranked collapses.
+enum class Verdict : uint8_t { ok = 0, link, flip, quality, self_intersection, error, deferred };
 
 // A collapse as planned: `removed` goes into `survivor`, which moves to p (world).
 struct Plan {
@@ -598,118 +599,92 @@ class Simplifier {
     return box_of(t, 3);
   }
 
-  // ---- the face grid: a full build of every live face, then entries appended per round for
-  // ---- the faces the round's collapses move (pending until applied, stale once superseded).
+  // ---- the face grid, built whole for every round: each live face with its current box, and a
+  // ---- pending entry for each face a checked collapse of the round would move.
   [[nodiscard]] double edge_estimate() const noexcept {
     return 1.52 * std::sqrt(area3_ / 3.0 / static_cast<double>(std::max<std::size_t>(alive_faces_, 1)));
   }
-  void build_grid() {
+  /// Rebuilding every round costs a pass over the live faces' boxes (kept current in gbox_),
+  /// but the cells stay contiguous, sized to the current faces and free of superseded entries:
+  /// appending each round's entries to per-cell lists instead left half of every query's scan
+  /// in scattered, mostly stale list nodes.
+  void build_grid(std::span<const Job> jobs, std::span<const uint32_t> order, uint32_t round) {
     Big<FBox>& box = gbox_;
-    box.resize(nf_);
-    parallel_blocks(nf_, kGrain, [&](std::size_t lo, std::size_t hi) {
-      for (std::size_t f = lo; f < hi; ++f)
-        if (!fdead_[f]) box[f] = face_box(static_cast<uint32_t>(f));
-    });
-    const FBox all = deterministic_reduce(
-        nf_, 65536, kEmptyBox,
-        [&](std::size_t lo, std::size_t hi) {
-          FBox b = kEmptyBox;
-          for (std::size_t f = lo; f < hi; ++f)
-            if (!fdead_[f]) grow(b, box[f]);
-          return b;
-        },
-        [](FBox a, const FBox& b) {
-          grow(a, b);
-          return a;
-        });
-    const double faces = static_cast<double>(std::max<std::size_t>(alive_faces_, 1));
-    double ext[3], vol = 1;
-    for (int k = 0; k < 3; ++k) {
-      ext[k] = std::max(0.0, static_cast<double>(all.hi[k]) - static_cast<double>(all.lo[k]));
-      vol *= std::max(ext[k], 1e-9);
+    if (box.empty()) {
+      // The extent is taken once: faces that move out later are clamped into the border cells.
+      box.resize(nf_);
+      parallel_blocks(nf_, kGrain, [&](std::size_t lo, std::size_t hi) {
+        for (std::size_t f = lo; f < hi; ++f)
+          if (!fdead_[f]) box[f] = face_box(static_cast<uint32_t>(f));
+      });
+      const FBox all = deterministic_reduce(
+          nf_, 65536, kEmptyBox,
+          [&](std::size_t lo, std::size_t hi) {
+            FBox b = kEmptyBox;
+            for (std::size_t f = lo; f < hi; ++f)
+              if (!fdead_[f]) grow(b, box[f]);
+            return b;
+          },
+          [](FBox x, const FBox& y) {
+            grow(x, y);
+            return x;
+          });
+      for (int k = 0; k < 3; ++k) {
+        glo_[k] = all.lo[k];
+        gext_[k] = std::max(0.0, static_cast<double>(all.hi[k]) - static_cast<double>(all.lo[k]));
+      }
     }
-    grid_edge_ = edge_estimate();
+    const double faces = static_cast<double>(std::max<std::size_t>(alive_faces_, 1));
+    const double vol = std::max(gext_[0], 1e-9) * std::max(gext_[1], 1e-9) * std::max(gext_[2], 1e-9);
     // Cells of about 3 edge lengths (measured best between 1 and 6), at most about 4 per face.
-    const double h = std::max({3.0 * grid_edge_, std::cbrt(vol / (4.0 * faces)), 1e-9});
+    const double h = std::max({3.0 * edge_estimate(), std::cbrt(vol / (4.0 * faces)), 1e-9});
     std::size_t cells = 1;
     for (int k = 0; k < 3; ++k) {
-      // Faces that move later may leave the box: cell_of clamps them into the border cells.
-      glo_[k] = all.lo[k];
-      gn_[k] = static_cast<uint32_t>(std::min(ext[k] / h, 2048.0)) + 1;
+      gn_[k] = static_cast<uint32_t>(std::min(gext_[k] / h, 2048.0)) + 1;
       gtop_[k] = static_cast<float>(gn_[k] - 1);
       cells *= gn_[k];
     }
     ginv_ = static_cast<float>(1.0 / h);
-    gstart_.assign(cells + 1, 0);
+    gstart_.resize(cells + 1);
+    gcursor_.resize(cells);
+    std::fill(gstart_.begin(), gstart_.end(), 0u);
+    const auto count = [&](const FBox& b) {
+      for_cells(b, [&](std::size_t c) { std::atomic_ref<uint32_t>(gstart_[c + 1]).fetch_add(1, std::memory_order_relaxed); });
+    };
+    const auto put = [&](const FBox& b, uint32_t face, uint32_t tag) {
+      const GEntry e = entry(b, face, tag);
+      for_cells(b, [&](std::size_t c) {
+        gitems_[std::atomic_ref<uint32_t>(gcursor_[c]).fetch_add(1, std::memory_order_relaxed)] = e;
+      });
+    };
+    const auto pending = [&](auto&& f) {
+      parallel_blocks(jobs.size(), 256, [&](std::size_t lo, std::size_t hi) {
+        for (std::size_t q = lo; q < hi; ++q) {
+          const uint32_t i = order[q];
+          const Job& j = jobs[i];
+          if (j.verdict != Verdict::ok) continue;
+          for (uint32_t k = 0; k < j.moved; ++k) f(i, j.moved_offset + k);
+        }
+      });
+    };
     parallel_blocks(nf_, kGrain, [&](std::size_t lo, std::size_t hi) {
-      for (std::size_t f = lo; f < hi; ++f) {
-        if (fdead_[f]) continue;
-        for_cells(box[f], [&](std::size_t c) {
-          std::atomic_ref<uint32_t>(gstart_[c + 1]).fetch_add(1, std::memory_order_relaxed);
-        });
-      }
+      for (std::size_t f = lo; f < hi; ++f)
+        if (!fdead_[f]) count(box[f]);
     });
+    pending([&](uint32_t, uint32_t m) { count(mf_[m].box); });
     for (std::size_t c = 1; c <= cells; ++c) gstart_[c] += gstart_[c - 1];
     gitems_.resize(gstart_[cells]);
-    std::vector<uint32_t> cursor(gstart_.begin(), gstart_.end() - 1);
+    std::copy(gstart_.begin(), gstart_.end() - 1, gcursor_.begin());
     parallel_blocks(nf_, kGrain, [&](std::size_t lo, std::size_t hi) {
-      for (std::size_t f = lo; f < hi; ++f) {
-        if (fdead_[f]) continue;
-        for_cells(box[f], [&](std::size_t c) {
-          const uint32_t slot = std::atomic_ref<uint32_t>(cursor[c]).fetch_add(1, std::memory_order_relaxed);
-          gitems_[slot] = entry(box[f], static_cast<uint32_t>(f), fround_[f]);
-        });
-      }
+      for (std::size_t f = lo; f < hi; ++f)
+        if (!fdead_[f]) put(box[f], static_cast<uint32_t>(f), fround_[f]);
     });
-    ghead_.assign(cells, kNone);
-    gpool_.clear();
-    gnext_.clear();
-    // Room for the entries appended until the next rebuild (it comes once they outnumber the
-    // build's): no reallocation copies them meanwhile, and untouched room costs no memory.
-    gpool_.reserve(2 * gitems_.size() + 4096);
-    gnext_.reserve(2 * gitems_.size() + 4096);
-  }
-  /// Before a round's checks: rebuild when the appended entries outgrow the build or the faces
-  /// have grown well past the cell size.
-  void maybe_rebuild_grid() {
-    if (gstart_.empty() || gpool_.size() > gitems_.size() || edge_estimate() > 1.5 * grid_edge_) build_grid();
-  }
-  /// Appends an entry for each moved face of the given jobs (pending: tagged with the round).
-  void publish(std::span<const Job> jobs, std::span<const uint32_t> order, uint32_t round) {
-    // Count the entries, then fill them in parallel, pushing onto the cells' lists atomically
-    // (the order inside a list varies with scheduling; every use of a list is order-free).
-    // Jobs in `order` (vertex order, as mf_ is laid out).
-    std::vector<uint32_t> start(jobs.size() + 1, 0);
-    parallel_blocks(jobs.size(), 256, [&](std::size_t lo, std::size_t hi) {
-      for (std::size_t q = lo; q < hi; ++q) {
-        const Job& j = jobs[order[q]];
-        uint32_t n = 0;
-        if (j.verdict == Verdict::ok)
-          for (uint32_t k = 0; k < j.moved; ++k) for_cells(mf_[j.moved_offset + k].box, [&](std::size_t) { ++n; });
-        start[q + 1] = n;
-      }
-    });
-    for (std::size_t q = 0; q < jobs.size(); ++q) start[q + 1] += start[q];
-    const std::size_t base = gpool_.size();
-    gpool_.resize(base + start.back());
-    gnext_.resize(base + start.back());
-    parallel_blocks(jobs.size(), 256, [&](std::size_t lo, std::size_t hi) {
-      for (std::size_t q = lo; q < hi; ++q) {
-        const uint32_t i = order[q];
-        const Job& j = jobs[i];
-        if (j.verdict != Verdict::ok) continue;
-        std::size_t slot = base + start[q];
-        for (uint32_t k = 0; k < j.moved; ++k) {
-          const NewFace& nf = mf_[j.moved_offset + k];
-          fjob_[nf.id] = i;
-          fmf_[nf.id] = j.moved_offset + k;
-          for_cells(nf.box, [&](std::size_t c) {
-            gpool_[slot] = entry(nf.box, nf.id, round);
-            gnext_[slot] = std::atomic_ref<uint32_t>(ghead_[c]).exchange(static_cast<uint32_t>(slot), std::memory_order_relaxed);
-            ++slot;
-          });
-        }
-      }
+    // The order inside a cell varies with scheduling; every use of a cell is order-free.
+    pending([&](uint32_t i, uint32_t m) {
+      const NewFace& nf = mf_[m];
+      fjob_[nf.id] = i;
+      fmf_[nf.id] = m;
+      put(nf.box, nf.id, round);
     });
   }
   /// The cell coordinate of v on axis k: monotone in v (float rounding is), clamped.
@@ -752,8 +727,6 @@ class Simplifier {
           const std::size_t c = (static_cast<std::size_t>(k) * gn_[1] + j) * gn_[0] + i;
           for (uint32_t t = gstart_[c]; t < gstart_[c + 1]; ++t)
             if (!take(gitems_[t], i, j, k)) return false;
-          for (uint32_t t = ghead_[c]; t != kNone; t = gnext_[t])
-            if (!take(gpool_[t], i, j, k)) return false;
         }
     return true;
   }
@@ -1190,6 +1163,8 @@ class Simplifier {
     });
     const NewFace* mine = mf_.data() + j.moved_offset;
     for (uint32_t k = 0; k < j.moved; ++k) fround_[mine[k].id] = round;
+    if (!gbox_.empty())
+      for (uint32_t k = 0; k < j.moved; ++k) gbox_[mine[k].id] = mine[k].box;
     // Star certificates: the survivor's new star was tested; a neighbour's stays valid only if
     // every collapse that changed its star kept it (others clear it; clearing is order-free).
     cert_[sv] = j.sv_cert;
@@ -1249,13 +1224,18 @@ class Simplifier {
         std::memcpy(&f, &order[goal_collapses].first, sizeof(f));
         error_goal = 1.5f * f;
       }
+      // Picks go on past the goal (twice it, and at least 512 collapses more): near the end many
+      // picks are refused, and the valid ones past the goal are only deferred (see below), so
+      // the last faces do not take a round each.
+      const std::size_t pick_goal = goal + std::max<std::size_t>(goal, 1024);
       jobs.clear();
       std::size_t removing = 0;
       for (const auto& [key, u] : order) {
-        if (removing >= goal) break;
+        if (removing >= pick_goal) break;
         float c;
         std::memcpy(&c, &key, sizeof(c));
-        if (c > error_goal && removing > goal / 6) break;
+        // (Spares past the goal are taken whatever their cost: only refusals above make them count.)
+        if (c > error_goal && removing > goal / 6 && removing < goal) break;
         const uint32_t w = cother_[u];
         if (touch_[u] == round || touch_[w] == round) continue;
         const uint32_t slot = edge_slot(u, w);
@@ -1302,8 +1282,7 @@ class Simplifier {
       time_check_ += seconds_since(t);
       if (si) {
         t = Clock::now();
-        maybe_rebuild_grid();
-        publish(jobs, vorder, round);
+        build_grid(jobs, vorder, round);
         time_grid_ += seconds_since(t);
         t = Clock::now();
         for_jobs(16, [&](uint32_t i) {
@@ -1316,11 +1295,18 @@ class Simplifier {
       // Refusals (serial, in rank order), then apply the rest in parallel.
       t = Clock::now();
       uint32_t offset = 0;
+      std::size_t removed = 0;
       for (Job& j : jobs) {
+        // Every check of a job reads only the mesh and the moves of better-ranked jobs, so the
+        // valid jobs past the goal can be left out (they are picked again, unrefused, if needed).
+        if (j.verdict == Verdict::ok && removed >= goal) j.verdict = Verdict::deferred;
         switch (j.verdict) {
           case Verdict::ok:
             j.offset = offset;
             offset += j.renamed;
+            removed += j.e1 != kNone ? 2 : 1;
+            continue;
+          case Verdict::deferred:
             continue;
           case Verdict::link:
             ++stats_.refused_link;
@@ -1425,14 +1411,14 @@ class Simplifier {
   std::vector<Job> jobs_;  // the round's picked collapses, in rank order
   // The face grid.
   float glo_[3] = {0, 0, 0}, gtop_[3] = {0, 0, 0}, ginv_ = 1;
-  double grid_edge_ = 0;
+  double gext_[3] = {0, 0, 0};
   uint32_t gn_[3] = {1, 1, 1};
   // Tens of megabytes rebuilt and appended to each round: huge pages (the first round's
   // entries took ~0.9 s of first-touch faults on 4 KiB pages at 1M faces).
   template <class T>
   using Big = std::vector<T, HugePageAllocator<T>>;
-  Big<uint32_t> gstart_, ghead_, gnext_;
-  Big<GEntry> gitems_, gpool_;
+  Big<uint32_t> gstart_, gcursor_;
+  Big<GEntry> gitems_;
   Big<FBox> gbox_;
 };
 

@@ -38,14 +38,20 @@
 // its cheapest collapse (costs are cached per edge and recomputed only where a quadric changed);
 // candidates are ranked by (cost, vertex id); a serial greedy pass picks, in rank order,
 // collapses whose ends lie outside the one-rings of the ends already picked (so two picked
-// edges are at least two edges apart) and that share no opposite vertex with them, up to the
-// round's face goal and an error goal (1.5x the cost at the goal's rank, after meshoptimizer).
-// The picked collapses are checked in parallel against the mesh as it is at the start of the
-// round (their checks read only their own neighbourhoods, which no other picked collapse
-// changes) and the valid ones are applied in parallel (their writes never overlap; a shared
-// neighbour's counters are updated atomically). Self-intersections: each collapse's moved faces
-// are tested exactly against the faces near them, found through a uniform grid of face boxes
-// kept current (entries appended per round, rebuilt when much has changed); pairs sharing a
+// edges are at least two edges apart) and that share no opposite vertex with them, up to an
+// error goal (1.5x the cost at the goal's rank, after meshoptimizer) while the picks remove
+// fewer faces than the round's face goal, and then on as spares (to twice the goal and at least
+// 512 collapses more, whatever their cost). The picked collapses are checked in parallel against
+// the mesh as it is at the start of the round (their checks read only their own
+// neighbourhoods, which no other picked collapse changes); the valid ones are applied in rank
+// order until the goal is reached (spares past it are deferred: no check depends on a
+// worse-ranked collapse, so leaving some out is safe), in parallel (their writes never overlap;
+// a shared neighbour's counters are updated atomically). The spares keep the last rounds from
+// removing a handful of faces each (1M -> 100k with locks took 46 rounds, 25 of them for the
+// last 1,040 faces; now 21). Self-intersections: each collapse's moved faces are tested exactly
+// against the faces near them, found through a uniform grid of face boxes built whole every
+// round (cells of about three current edge lengths; the live faces and the round's pending
+// moves, no stale entries); pairs sharing a
 // vertex whose new star provably embeds in a coordinate projection (all faces of one
 // orientation, winding number one) are proper and skipped. Before the tests every picked
 // collapse publishes its moved faces in the grid as pending entries, and each collapse is also
