@@ -203,19 +203,23 @@ struct Job {
 // A face as it will be after a collapse.
 struct NewFace {
   uint32_t id;
+  uint32_t job;  // the job moving it (set when the round's grid is built)
   uint32_t v[3];
   Vec3d t[3];
   FBox box;
 };
 
-// A grid entry: a face with its box when the entry was made, and the round whose geometry
-// it shows (valid while it equals the face's fround_, pending when it is the current round).
+// A grid entry, 16 bytes (queries scan some 230 per collapse, so their size is the scan's
+// cost): the box quantised to 16 bits relative to its cell, rounded outwards (see quantise),
+// and `ref`: a live face id, or with kPending the index of a face in the round's moved faces;
+// kBelow << k when the box starts in an earlier cell on axis k.
 struct GEntry {
-  FBox box;
-  uint32_t face;
-  uint32_t tag;
-  uint16_t cell[3];  // the cell of the box's low corner
+  uint16_t lo[3], hi[3];
+  uint32_t ref;
 };
+constexpr uint32_t kPending = 1u << 31;
+constexpr uint32_t kBelow = 1u << 28;
+constexpr uint32_t kRefIndex = kBelow - 1;
 
 struct Scratch {
   std::vector<uint32_t> cr, cs, nr, ns;
@@ -224,9 +228,11 @@ struct Scratch {
     bool ok;
   };
   std::vector<Cert> cert;  // star certification cache for pairs with another collapse
-  // Per vertex: (job stamp << 2) | state for the rim vertices (those of the moved faces but the
-  // survivor) of the job being tested; state 1 unknown, 2 certified, 3 not certified.
+  // Per vertex: (job stamp << 8) | (slot << 2) | state for the rim vertices (those of the moved
+  // faces but the survivor) of the job being tested; state 1 unknown, 2 certified, 3 not
+  // certified; slot 0-62 its bit in rim masks, kNoSlot for the rim vertices past 63.
   std::vector<uint32_t> mark;
+  std::vector<uint64_t> fmask;  // per moved face: the slots of its rim vertices
   uint32_t stamp = 0;
 };
 
@@ -297,13 +303,10 @@ class Simplifier {
     ccost_.assign(nv_, kInfF);
     cother_.assign(nv_, kNone);
     cslot_.assign(nv_, kNone);
-    fround_.assign(nf_, 0);
-    fjob_.assign(nf_, kNone);
-    fmf_.assign(nf_, kNone);
     alive_faces_ = nf_;
 
     // Unit normal and area of every face.
-    std::vector<std::array<double, 4>> plane(nf_);
+    std::vector<std::array<double, 4>, HugePageNoInitAllocator<std::array<double, 4>>> plane(nf_);  // written whole next
     parallel_blocks(nf_, kGrain, [&](std::size_t lo, std::size_t hi) {
       for (std::size_t f = lo; f < hi; ++f) {
         const Vec3d A = pos(tri_[3 * f]), B = pos(tri_[3 * f + 1]), C = pos(tri_[3 * f + 2]);
@@ -608,7 +611,7 @@ class Simplifier {
   /// but the cells stay contiguous, sized to the current faces and free of superseded entries:
   /// appending each round's entries to per-cell lists instead left half of every query's scan
   /// in scattered, mostly stale list nodes.
-  void build_grid(std::span<const Job> jobs, std::span<const uint32_t> order, uint32_t round) {
+  void build_grid(std::span<const Job> jobs, std::span<const uint32_t> order) {
     Big<FBox>& box = gbox_;
     if (box.empty()) {
       // The extent is taken once: faces that move out later are clamped into the border cells.
@@ -649,11 +652,21 @@ class Simplifier {
     gcursor_.resize(cells);
     std::fill(gstart_.begin(), gstart_.end(), 0u);
     const auto count = [&](const FBox& b) {
-      for_cells(b, [&](std::size_t c) { std::atomic_ref<uint32_t>(gstart_[c + 1]).fetch_add(1, std::memory_order_relaxed); });
+      for_cells(b, [&](std::size_t c, const uint32_t*) {
+        std::atomic_ref<uint32_t>(gstart_[c + 1]).fetch_add(1, std::memory_order_relaxed);
+      });
     };
-    const auto put = [&](const FBox& b, uint32_t face, uint32_t tag) {
-      const GEntry e = entry(b, face, tag);
-      for_cells(b, [&](std::size_t c) {
+    const auto put = [&](const FBox& b, uint32_t ref) {
+      uint32_t first[3];
+      for (int k = 0; k < 3; ++k) first[k] = cell_of(b.lo[k], k);
+      for_cells(b, [&](std::size_t c, const uint32_t* at) {
+        GEntry e;
+        e.ref = ref;
+        for (int k = 0; k < 3; ++k) {
+          e.lo[k] = quantise(b.lo[k], k, at[k], false);
+          e.hi[k] = quantise(b.hi[k], k, at[k], true);
+          if (first[k] < at[k]) e.ref |= kBelow << k;
+        }
         gitems_[std::atomic_ref<uint32_t>(gcursor_[c]).fetch_add(1, std::memory_order_relaxed)] = e;
       });
     };
@@ -677,14 +690,12 @@ class Simplifier {
     std::copy(gstart_.begin(), gstart_.end() - 1, gcursor_.begin());
     parallel_blocks(nf_, kGrain, [&](std::size_t lo, std::size_t hi) {
       for (std::size_t f = lo; f < hi; ++f)
-        if (!fdead_[f]) put(box[f], static_cast<uint32_t>(f), fround_[f]);
+        if (!fdead_[f]) put(box[f], static_cast<uint32_t>(f));
     });
     // The order inside a cell varies with scheduling; every use of a cell is order-free.
     pending([&](uint32_t i, uint32_t m) {
-      const NewFace& nf = mf_[m];
-      fjob_[nf.id] = i;
-      fmf_[nf.id] = m;
-      put(nf.box, nf.id, round);
+      mf_[m].job = i;
+      put(mf_[m].box, kPending | m);
     });
   }
   /// The cell coordinate of v on axis k: monotone in v (float rounding is), clamped.
@@ -693,40 +704,52 @@ class Simplifier {
     if (!(t > 0)) return 0;  // also NaN
     return t >= gtop_[k] ? gn_[k] - 1 : static_cast<uint32_t>(t);  // truncation is floor for t > 0
   }
-  [[nodiscard]] GEntry entry(const FBox& b, uint32_t face, uint32_t tag) const noexcept {
-    GEntry e{b, face, tag, {0, 0, 0}};
-    for (int k = 0; k < 3; ++k) e.cell[k] = static_cast<uint16_t>(cell_of(b.lo[k], k));
-    return e;
+  /// Coordinate v on axis k relative to cell `cell`, in 16 bits spanning one cell below to one
+  /// cell above it (values past that clamp), rounded down (up when `up`). Every step is
+  /// monotone in v, so quantised boxes overlap whenever the boxes do (possibly more often).
+  [[nodiscard]] uint16_t quantise(float v, int k, uint32_t cell, bool up) const noexcept {
+    const float t = ((v - glo_[k]) * ginv_ - static_cast<float>(cell) + 1.0f) * 21845.0f;
+    if (!(t > 0)) return 0;  // also NaN
+    if (!(t < 65535.0f)) return 65535;
+    const auto q = static_cast<uint32_t>(t);  // floor for t >= 0
+    return static_cast<uint16_t>(up ? std::min<uint32_t>(q + 1, 65535) : q);
   }
   template <class F>
   void for_cells(const FBox& b, F&& f) const {
     uint32_t lo[3], hi[3];
     for (int k = 0; k < 3; ++k) lo[k] = cell_of(b.lo[k], k), hi[k] = cell_of(b.hi[k], k);
-    for (uint32_t k = lo[2]; k <= hi[2]; ++k)
-      for (uint32_t j = lo[1]; j <= hi[1]; ++j)
-        for (uint32_t i = lo[0]; i <= hi[0]; ++i) f((static_cast<std::size_t>(k) * gn_[1] + j) * gn_[0] + i);
+    uint32_t at[3];
+    for (at[2] = lo[2]; at[2] <= hi[2]; ++at[2])
+      for (at[1] = lo[1]; at[1] <= hi[1]; ++at[1])
+        for (at[0] = lo[0]; at[0] <= hi[0]; ++at[0])
+          f((static_cast<std::size_t>(at[2]) * gn_[1] + at[1]) * gn_[0] + at[0], static_cast<const uint32_t*>(at));
   }
-  /// f(entry) once for every entry whose box meets box b (each entry is reported in the one
-  /// cell holding the low corner of the two boxes' intersection); stops when f returns false.
+  /// f(ref) once for every entry whose (quantised) box meets box b, in the one cell holding the
+  /// low corner of the two boxes' intersection; stops when f returns false.
   template <class F>
   bool query(const FBox& b, F&& f) const {
     uint32_t lo[3], hi[3];
     for (int k = 0; k < 3; ++k) lo[k] = cell_of(b.lo[k], k), hi[k] = cell_of(b.hi[k], k);
-    // cell_of is monotone, so the cell of the intersection's low corner is the larger of the
-    // two low cells on each axis.
-    const auto take = [&](const GEntry& e, uint32_t i, uint32_t j, uint32_t k) {
-      const bool here = static_cast<bool>(static_cast<int>(std::max<uint32_t>(lo[0], e.cell[0]) == i) &
-                                          static_cast<int>(std::max<uint32_t>(lo[1], e.cell[1]) == j) &
-                                          static_cast<int>(std::max<uint32_t>(lo[2], e.cell[2]) == k));
-      if (!(here & overlap(b, e.box))) return true;
-      return f(e);
-    };
     for (uint32_t k = lo[2]; k <= hi[2]; ++k)
       for (uint32_t j = lo[1]; j <= hi[1]; ++j)
         for (uint32_t i = lo[0]; i <= hi[0]; ++i) {
+          const uint32_t at[3] = {i, j, k};
+          uint16_t qlo[3], qhi[3];
+          for (int a = 0; a < 3; ++a) qlo[a] = quantise(b.lo[a], a, at[a], false), qhi[a] = quantise(b.hi[a], a, at[a], true);
+          // An entry starting in an earlier cell on an axis is reported only in the query's
+          // first cell on that axis (cell_of is monotone: the intersection starts there).
+          const uint32_t later = (i != lo[0] ? kBelow : 0u) | (j != lo[1] ? kBelow << 1 : 0u) | (k != lo[2] ? kBelow << 2 : 0u);
           const std::size_t c = (static_cast<std::size_t>(k) * gn_[1] + j) * gn_[0] + i;
-          for (uint32_t t = gstart_[c]; t < gstart_[c + 1]; ++t)
-            if (!take(gitems_[t], i, j, k)) return false;
+          for (uint32_t t = gstart_[c]; t < gstart_[c + 1]; ++t) {
+            const GEntry& e = gitems_[t];
+            // Branch-free: most entries miss.
+            const bool hit = static_cast<bool>(
+                static_cast<int>(e.lo[0] <= qhi[0]) & static_cast<int>(qlo[0] <= e.hi[0]) &
+                static_cast<int>(e.lo[1] <= qhi[1]) & static_cast<int>(qlo[1] <= e.hi[1]) &
+                static_cast<int>(e.lo[2] <= qhi[2]) & static_cast<int>(qlo[2] <= e.hi[2]) &
+                static_cast<int>((e.ref & later) == 0));
+            if (hit && !f(e.ref)) return false;
+          }
         }
     return true;
   }
@@ -994,35 +1017,43 @@ class Simplifier {
   /// Phase 3: the moved faces of job `self` against every face near them (as it is, or as a
   /// better-ranked collapse of this round would move it). Exact; pairs sharing a vertex whose
   /// new star embeds are proper and skipped.
-  bool self_intersection_free(const Job& j, uint32_t self, uint32_t round, Scratch& s) const {
+  bool self_intersection_free(const Job& j, uint32_t self, Scratch& s) const {
     if (j.moved == 0) return true;
     s.cert.clear();
     const uint32_t r = j.plan.removed, sv = j.plan.survivor;
     const bool moves = j.plan.moves;
     const NewFace* mine = mf_.data() + j.moved_offset;
     if (s.mark.size() != nv_) s.mark.assign(nv_, 0);
-    if (++s.stamp >= (1u << 30)) {
+    if (++s.stamp >= (1u << 24)) {
       std::fill(s.mark.begin(), s.mark.end(), 0u);
       s.stamp = 1;
     }
-    const uint32_t tag = s.stamp << 2;
+    constexpr uint32_t kNoSlot = 63;
+    const uint32_t tag = s.stamp << 8;
     FBox all = kEmptyBox;
+    uint32_t slots = 0;
+    s.fmask.resize(j.moved);
     for (uint32_t i = 0; i < j.moved; ++i) {
       grow(all, mine[i].box);
-      for (uint32_t v : mine[i].v)
-        if (v != sv) s.mark[v] = tag | 1u;
+      uint64_t fm = 0;
+      for (uint32_t v : mine[i].v) {
+        if (v == sv) continue;
+        uint32_t& m = s.mark[v];
+        if ((m & ~255u) != tag) m = tag | ((slots < kNoSlot ? slots++ : kNoSlot) << 2) | 1u;
+        const uint32_t slot = (m >> 2) & 63u;
+        if (slot != kNoSlot) fm |= uint64_t{1} << slot;
+      }
+      s.fmask[i] = fm;
     }
-    return query(all, [&](const GEntry& e) {
-      const uint32_t g = e.face;
-      if (fdead_[g]) return true;
-      if (e.tag != fround_[g]) {
-        // Not the face's current geometry: a pending move of this round, or stale.
-        const uint32_t b = fjob_[g];
-        if (e.tag != round || b >= self) return true;
-        const NewFace& o = mf_[fmf_[g]];
+    return query(all, [&](uint32_t ref) {
+      if (ref & kPending) {
+        // A face as another collapse of this round would move it: only better-ranked ones count.
+        const NewFace& o = mf_[ref & kRefIndex];
+        const uint32_t b = o.job;
+        if (b >= self) return true;
         for (uint32_t i = 0; i < j.moved; ++i) {
           const NewFace& f = mine[i];
-          if (!overlap(f.box, e.box)) continue;
+          if (!overlap(f.box, o.box)) continue;
           bool proper = false;
           for (uint32_t v : o.v)
             if ((v == f.v[0] || v == f.v[1] || v == f.v[2]) && certify(v, j, &jobs_[b], b, s)) proper = true;
@@ -1030,30 +1061,32 @@ class Simplifier {
         }
         return true;
       }
+      const uint32_t g = ref & kRefIndex;
       const uint32_t gv[3] = {tri_[3 * g], tri_[3 * g + 1], tri_[3 * g + 2]};
-      // Which of g's vertices have a certified new star (pairs through them are proper).
-      uint32_t proper[3] = {kNone, kNone, kNone};
+      const FBox& gb = gbox_[g];
+      // Which of g's vertices have a certified new star (pairs through them are proper): the
+      // survivor's is in every moved face; the rim vertices' as a mask of their slots.
+      uint64_t proper = 0;
+      bool has_sv = false;
       for (int k = 0; k < 3; ++k) {
         const uint32_t v = gv[k];
         if (v == r || (moves && v == sv)) return true;  // replaced or moved: tested already
         if (v == sv) {
-          if (j.sv_star) proper[k] = v;
+          has_sv = true;
           continue;
         }
         uint32_t& m = s.mark[v];
-        if ((m & ~3u) != tag) continue;  // not a vertex of the moved faces
-        if ((m & 3u) == 1u) m = tag | (certify_rim(v, j) ? 2u : 3u);
-        if ((m & 3u) == 2u) proper[k] = v;
+        if ((m & ~255u) != tag) continue;  // not a vertex of the moved faces
+        if ((m & 3u) == 1u) m = (m & ~3u) | (certify_rim(v, j) ? 2u : 3u);
+        if ((m & 3u) == 2u && ((m >> 2) & 63u) != kNoSlot) proper |= uint64_t{1} << ((m >> 2) & 63u);
       }
+      if (has_sv && j.sv_star) return true;
       bool have = false;
       Vec3d gt[3];
       for (uint32_t i = 0; i < j.moved; ++i) {
+        if (s.fmask[i] & proper) continue;
         const NewFace& f = mine[i];
-        if (!overlap(f.box, e.box)) continue;
-        bool skip = false;
-        for (uint32_t v : proper)
-          if (v != kNone && (v == f.v[0] || v == f.v[1] || v == f.v[2])) skip = true;
-        if (skip) continue;
+        if (!overlap(f.box, gb)) continue;
         if (!have) {
           for (int k = 0; k < 3; ++k) gt[k] = pos(gv[k]);
           have = true;
@@ -1136,7 +1169,7 @@ class Simplifier {
     });
   }
   /// Then the candidates around it (a neighbour of two survivors is done once) and the moved
-  /// faces' geometry tag (their pending grid entries become current).
+  /// faces' boxes for the next round's grid.
   void refresh_candidates(const Job& j, uint32_t round) {
     const uint32_t sv = j.plan.survivor, r = j.plan.removed;
     clear_skips(sv);
@@ -1162,7 +1195,6 @@ class Simplifier {
       return true;
     });
     const NewFace* mine = mf_.data() + j.moved_offset;
-    for (uint32_t k = 0; k < j.moved; ++k) fround_[mine[k].id] = round;
     if (!gbox_.empty())
       for (uint32_t k = 0; k < j.moved; ++k) gbox_[mine[k].id] = mine[k].box;
     // Star certificates: the survivor's new star was tested; a neighbour's stays valid only if
@@ -1177,19 +1209,43 @@ class Simplifier {
   }
 
   // ---- rounds ----
-  /// Job indices sorted by the holder vertex.
-  static void by_vertex(const std::vector<Job>& jobs, std::vector<uint32_t>& out) {
-    std::vector<std::pair<uint32_t, uint32_t>> keyed(jobs.size());
-    for (std::size_t i = 0; i < jobs.size(); ++i) keyed[i] = {jobs[i].u, static_cast<uint32_t>(i)};
-    std::sort(keyed.begin(), keyed.end());
+  /// Job indices sorted by the holder vertex (each vertex holds at most one job).
+  void by_vertex(const std::vector<Job>& jobs, std::vector<uint32_t>& out) {
     out.resize(jobs.size());
-    for (std::size_t i = 0; i < jobs.size(); ++i) out[i] = keyed[i].second;
+    for (std::size_t i = 0; i < jobs.size(); ++i) out[i] = static_cast<uint32_t>(i);
+    int bits = 1;
+    while (bits < 32 && (std::size_t{1} << bits) < nv_) ++bits;
+    stable_radix_sort(out, sort_tmp_, [&](uint32_t i) { return uint64_t{jobs[i].u}; }, bits);
+  }
+  /// The candidates (cost key, vertex) within the bound, in vertex order, collected in parallel.
+  using Ranked = std::vector<std::pair<uint32_t, uint32_t>, HugePageNoInitAllocator<std::pair<uint32_t, uint32_t>>>;
+  void collect_candidates(float bound, Ranked& order) const {
+    const std::size_t blocks = std::clamp<std::size_t>(nv_ / 16384, 1, 256);
+    const std::size_t block = (nv_ + blocks - 1) / blocks;
+    std::vector<std::size_t> start(blocks + 1, 0);
+    const auto in = [&](std::size_t v) { return ccost_[v] < kInfF && ccost_[v] <= bound; };
+    parallel_blocks(blocks, 1, [&](std::size_t b0, std::size_t b1) {
+      for (std::size_t b = b0; b < b1; ++b) {
+        std::size_t n = 0;
+        for (std::size_t v = b * block; v < std::min(nv_, (b + 1) * block); ++v) n += in(v) ? 1 : 0;
+        start[b + 1] = n;
+      }
+    });
+    for (std::size_t b = 0; b < blocks; ++b) start[b + 1] += start[b];
+    order.resize(start[blocks]);
+    parallel_blocks(blocks, 1, [&](std::size_t b0, std::size_t b1) {
+      for (std::size_t b = b0; b < b1; ++b) {
+        std::size_t at = start[b];
+        for (std::size_t v = b * block; v < std::min(nv_, (b + 1) * block); ++v)
+          if (in(v)) order[at++] = {float_key(ccost_[v]), static_cast<uint32_t>(v)};
+      }
+    });
   }
 
   void loop() {
     const bool si = params_.check_self_intersections;
     tbb::enumerable_thread_specific<Scratch> scratch;
-    std::vector<std::pair<uint32_t, uint32_t>> order, tmp;
+    Ranked order, tmp;  // written whole by collect_candidates and the sort
     std::vector<Job>& jobs = jobs_;
     std::vector<uint32_t> vorder;
     for (uint32_t round = 1;; ++round) {
@@ -1202,12 +1258,7 @@ class Simplifier {
 
       // Rank the candidates by (cost, vertex id).
       auto t = Clock::now();
-      order.clear();
-      const float bound = bound2_ < kInf ? static_cast<float>(std::min(bound2_, 1e38)) : kInfF;
-      for (std::size_t v = 0; v < nv_; ++v) {
-        const float c = ccost_[v];
-        if (c < kInfF && c <= bound) order.emplace_back(float_key(c), static_cast<uint32_t>(v));
-      }
+      collect_candidates(bound2_ < kInf ? static_cast<float>(std::min(bound2_, 1e38)) : kInfF, order);
       if (order.empty()) break;
       stats_.rounds = round;
       // Stable on the cost: ties stay in vertex order.
@@ -1282,11 +1333,11 @@ class Simplifier {
       time_check_ += seconds_since(t);
       if (si) {
         t = Clock::now();
-        build_grid(jobs, vorder, round);
+        build_grid(jobs, vorder);
         time_grid_ += seconds_since(t);
         t = Clock::now();
         for_jobs(16, [&](uint32_t i) {
-          if (jobs[i].verdict == Verdict::ok && !self_intersection_free(jobs[i], i, round, scratch.local()))
+          if (jobs[i].verdict == Verdict::ok && !self_intersection_free(jobs[i], i, scratch.local()))
             jobs[i].verdict = Verdict::self_intersection;
         });
         time_si_ += seconds_since(t);
@@ -1326,9 +1377,17 @@ class Simplifier {
         add_skip(j.u, j.w);
         compute_candidate(j.u);
       }
+      // The kept jobs, renumbered; vorder keeps its vertex order.
+      {
+        std::vector<uint32_t> renumber(jobs.size(), kNone);
+        uint32_t kept = 0;
+        for (std::size_t i = 0; i < jobs.size(); ++i)
+          if (jobs[i].verdict == Verdict::ok) renumber[i] = kept++;
+        std::erase_if(vorder, [&](uint32_t i) { return renumber[i] == kNone; });
+        for (uint32_t& i : vorder) i = renumber[i];
+      }
       std::erase_if(jobs, [](const Job& j) { return j.verdict != Verdict::ok; });
       renamed_.resize(offset);
-      by_vertex(jobs, vorder);
       for_jobs(64, [&](uint32_t i) { apply(jobs[i]); });
       for (const Job& j : jobs) {
         alive_faces_ -= j.e1 != kNone ? 2 : 1;
@@ -1404,11 +1463,11 @@ class Simplifier {
   State<uint32_t> cother_, cslot_, parent_, touch_, apex_, claim_, near_;
   State<std::array<uint32_t, 3>> skip_;
   std::vector<uint32_t> renamed_;  // the round's renamed corners, per job
-  // Faces: the round in which each got its current geometry; for faces a collapse of the current
-  // round moves, the job and where the moved face is in mf_.
-  std::vector<uint32_t> fround_, fjob_, fmf_;
-  std::vector<NewFace> mf_;
+  // The round's moved faces (60 MB in the first round at 1M faces): each slot is written by
+  // check_local before anything reads it, so it is neither zeroed nor on 4 KiB pages.
+  std::vector<NewFace, HugePageNoInitAllocator<NewFace>> mf_;
   std::vector<Job> jobs_;  // the round's picked collapses, in rank order
+  std::vector<uint32_t> sort_tmp_;
   // The face grid.
   float glo_[3] = {0, 0, 0}, gtop_[3] = {0, 0, 0}, ginv_ = 1;
   double gext_[3] = {0, 0, 0};
@@ -1427,6 +1486,7 @@ class Simplifier {
 QemResult simplify_qem(const MeshView& mesh, std::span<const uint8_t> locked, const QemParams& params,
                        const QemTopology* topology) {
   assert(locked.empty() || locked.size() == mesh.num_vertices());
+  assert(mesh.num_faces() < (std::size_t{1} << 28));
   assert(!topology || (topology->corner_table && topology->vertex_corners &&
                        topology->corner_table->opp.size() == mesh.tri.size()));
   Simplifier s(mesh, locked, params, topology);
