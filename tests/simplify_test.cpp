@@ -374,6 +374,35 @@ TEST(Simplify, NestedShellsNeedTheSelfIntersectionTests) {
   EXPECT_GT(check(u.mesh).self_intersecting_pairs, 100u);
 }
 
+TEST(Simplify, NestedShellsOfDifferentSizesNeedTheSelfIntersectionTests) {
+  // The same with a coarse inner shell: its faces are several times wider than the face grid's
+  // cells (sized by the mean edge, which the fine outer shell sets), so the grid keeps them as
+  // wide entries in every cell they meet; the collapses of the outer shell still see them.
+  GenerateParams g;
+  g.triangles = 20000;
+  g.bump = 0.0;
+  Mesh m = generate_orebody(g);
+  GenerateParams h = g;
+  h.triangles = 1500;
+  h.semi_x -= 1.0, h.semi_y -= 1.0, h.semi_z -= 1.0;
+  const Mesh inner = generate_orebody(h);
+  const auto off = static_cast<uint32_t>(m.num_vertices());
+  for (std::size_t v = 0; v < inner.num_vertices(); ++v) m.add_vertex(inner.x[v], inner.y[v], inner.z[v]);
+  for (std::size_t f = 0; f < inner.num_faces(); ++f)
+    m.add_face(inner.tri[3 * f] + off, inner.tri[3 * f + 2] + off, inner.tri[3 * f + 1] + off);
+  ASSERT_TRUE(check(m).valid);
+  SimplifyParams p;
+  p.ratio = 0.08;
+  p.feature_angle_deg = 180;
+  const SimplifyResult r = simplify(m, p);
+  EXPECT_GT(r.report.refused_self_intersection, 20u);
+  EXPECT_TRUE(r.report.target_reached);
+  expect_valid_solid(r.mesh);
+  p.check_self_intersections = false;
+  const SimplifyResult u = simplify(m, p);
+  EXPECT_GT(check(u.mesh).self_intersecting_pairs, 20u);
+}
+
 TEST(Simplify, RealCaseronStaysValid) {
   const Mesh m = io::read_mesh(test::data_path("real/caseron.off"));
   SimplifyParams p;

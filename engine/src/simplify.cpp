@@ -28,9 +28,9 @@ void validate_params(const Mesh& mesh, const SimplifyParams& p) {
   if (!(p.max_error >= 0)) throw InvalidInput("simplify: the maximum error must be >= 0");
   if (p.target_faces == 0 && !(p.ratio < 1) && !std::isfinite(p.max_error))
     throw InvalidInput("simplify: give a face target, a ratio below 1 or a maximum error");
-  // The collapse kernel's face grid packs face ids in 28 bits (kernels/simplify/qem.hpp).
-  if (mesh.num_faces() >= (std::size_t{1} << 28))
-    throw InvalidInput("simplify: " + std::to_string(mesh.num_faces()) + " faces; at most 268,435,455 are supported");
+  // The collapse kernel's face grid packs face ids in 27 bits (kernels/simplify/qem.hpp).
+  if (mesh.num_faces() >= (std::size_t{1} << 27))
+    throw InvalidInput("simplify: " + std::to_string(mesh.num_faces()) + " faces; at most 134,217,727 are supported");
   if (!(p.lock_distance >= 0) || !std::isfinite(p.lock_distance))
     throw InvalidInput("simplify: the lock distance must be a finite number >= 0");
   if (!(p.feature_angle_deg >= 0)) throw InvalidInput("simplify: the feature angle must be >= 0 degrees");

@@ -209,16 +209,19 @@ struct NewFace {
   FBox box;
 };
 
-// A grid entry, 16 bytes (queries scan some 230 per collapse, so their size is the scan's
+// A grid entry, 16 bytes (queries scan some 200 per collapse, so their size is the scan's
 // cost): the box quantised to 16 bits relative to its cell, rounded outwards (see quantise),
-// and `ref`: a live face id, or with kPending the index of a face in the round's moved faces;
-// kBelow << k when the box starts in an earlier cell on axis k.
+// and `ref`: a live face id, or with kPending the index of a face in the round's moved faces.
+// A box narrower than 0.9 cell on every axis (nearly all) has one entry, in the cell of its low
+// corner; a wider one has kWide and an entry in every cell it meets, with kBelow << k where it
+// starts in an earlier cell on axis k.
 struct GEntry {
   uint16_t lo[3], hi[3];
   uint32_t ref;
 };
 constexpr uint32_t kPending = 1u << 31;
-constexpr uint32_t kBelow = 1u << 28;
+constexpr uint32_t kWide = 1u << 30;
+constexpr uint32_t kBelow = 1u << 27;
 constexpr uint32_t kRefIndex = kBelow - 1;
 
 struct Scratch {
@@ -639,7 +642,9 @@ class Simplifier {
     }
     const double faces = static_cast<double>(std::max<std::size_t>(alive_faces_, 1));
     const double vol = std::max(gext_[0], 1e-9) * std::max(gext_[1], 1e-9) * std::max(gext_[2], 1e-9);
-    // Cells of about 3 edge lengths (measured best between 1 and 6), at most about 4 per face.
+    // Cells of about 3 edge lengths (measured best between 1 and 6 with entries in every cell a
+    // box meets; with one entry per narrow box, 2.5-5 read within the noise), at most about 4
+    // per face.
     const double h = std::max({3.0 * edge_estimate(), std::cbrt(vol / (4.0 * faces)), 1e-9});
     std::size_t cells = 1;
     for (int k = 0; k < 3; ++k) {
@@ -648,10 +653,15 @@ class Simplifier {
       cells *= gn_[k];
     }
     ginv_ = static_cast<float>(1.0 / h);
+    gmargin_ = static_cast<float>((kNarrow + 0.05) * h);
     gstart_.resize(cells + 1);
     gcursor_.resize(cells);
     std::fill(gstart_.begin(), gstart_.end(), 0u);
     const auto count = [&](const FBox& b) {
+      if (narrow(b)) {
+        std::atomic_ref<uint32_t>(gstart_[home_cell(b) + 1]).fetch_add(1, std::memory_order_relaxed);
+        return;
+      }
       for_cells(b, [&](std::size_t c, const uint32_t*) {
         std::atomic_ref<uint32_t>(gstart_[c + 1]).fetch_add(1, std::memory_order_relaxed);
       });
@@ -659,6 +669,14 @@ class Simplifier {
     const auto put = [&](const FBox& b, uint32_t ref) {
       uint32_t first[3];
       for (int k = 0; k < 3; ++k) first[k] = cell_of(b.lo[k], k);
+      if (narrow(b)) {
+        GEntry e;
+        e.ref = ref;
+        for (int k = 0; k < 3; ++k) e.lo[k] = quantise(b.lo[k], k, first[k], false), e.hi[k] = quantise(b.hi[k], k, first[k], true);
+        gitems_[std::atomic_ref<uint32_t>(gcursor_[home_cell(b)]).fetch_add(1, std::memory_order_relaxed)] = e;
+        return;
+      }
+      ref |= kWide;
       for_cells(b, [&](std::size_t c, const uint32_t* at) {
         GEntry e;
         e.ref = ref;
@@ -714,6 +732,17 @@ class Simplifier {
     const auto q = static_cast<uint32_t>(t);  // floor for t >= 0
     return static_cast<uint16_t>(up ? std::min<uint32_t>(q + 1, 65535) : q);
   }
+  /// Narrower than 0.9 cell on every axis: one entry, which queries find by starting a cell
+  /// early (the margin covers the rounding of lo - cell size).
+  // At most 0.95: a narrow box's top must stay within the quantised range (two cells above
+  // its cell's start). 0.5 made more boxes wide and cost more than the smaller scan saved.
+  static constexpr float kNarrow = 0.9f;
+  [[nodiscard]] bool narrow(const FBox& b) const noexcept {
+    return (b.hi[0] - b.lo[0]) * ginv_ < kNarrow && (b.hi[1] - b.lo[1]) * ginv_ < kNarrow && (b.hi[2] - b.lo[2]) * ginv_ < kNarrow;
+  }
+  [[nodiscard]] std::size_t home_cell(const FBox& b) const noexcept {
+    return (static_cast<std::size_t>(cell_of(b.lo[2], 2)) * gn_[1] + cell_of(b.lo[1], 1)) * gn_[0] + cell_of(b.lo[0], 0);
+  }
   template <class F>
   void for_cells(const FBox& b, F&& f) const {
     uint32_t lo[3], hi[3];
@@ -724,21 +753,25 @@ class Simplifier {
         for (at[0] = lo[0]; at[0] <= hi[0]; ++at[0])
           f((static_cast<std::size_t>(at[2]) * gn_[1] + at[1]) * gn_[0] + at[0], static_cast<const uint32_t*>(at));
   }
-  /// f(ref) once for every entry whose (quantised) box meets box b, in the one cell holding the
-  /// low corner of the two boxes' intersection; stops when f returns false.
+  /// f(ref) once for every entry whose (quantised) box meets box b: a narrow entry in its one
+  /// cell (from a cell before b's on each axis), a wide one in the cell holding the low corner
+  /// of the two boxes' intersection; stops when f returns false.
   template <class F>
   bool query(const FBox& b, F&& f) const {
-    uint32_t lo[3], hi[3];
-    for (int k = 0; k < 3; ++k) lo[k] = cell_of(b.lo[k], k), hi[k] = cell_of(b.hi[k], k);
-    for (uint32_t k = lo[2]; k <= hi[2]; ++k)
-      for (uint32_t j = lo[1]; j <= hi[1]; ++j)
-        for (uint32_t i = lo[0]; i <= hi[0]; ++i) {
+    uint32_t from[3], lo[3], hi[3];
+    for (int k = 0; k < 3; ++k)
+      from[k] = cell_of(b.lo[k] - gmargin_, k), lo[k] = cell_of(b.lo[k], k), hi[k] = cell_of(b.hi[k], k);
+    for (uint32_t k = from[2]; k <= hi[2]; ++k)
+      for (uint32_t j = from[1]; j <= hi[1]; ++j)
+        for (uint32_t i = from[0]; i <= hi[0]; ++i) {
           const uint32_t at[3] = {i, j, k};
           uint16_t qlo[3], qhi[3];
           for (int a = 0; a < 3; ++a) qlo[a] = quantise(b.lo[a], a, at[a], false), qhi[a] = quantise(b.hi[a], a, at[a], true);
-          // An entry starting in an earlier cell on an axis is reported only in the query's
-          // first cell on that axis (cell_of is monotone: the intersection starts there).
-          const uint32_t later = (i != lo[0] ? kBelow : 0u) | (j != lo[1] ? kBelow << 1 : 0u) | (k != lo[2] ? kBelow << 2 : 0u);
+          // A wide entry starting in an earlier cell on an axis is reported only in b's first
+          // cell on that axis (cell_of is monotone: the intersection starts there), and none in
+          // the cells before b's.
+          const uint32_t later = (i != lo[0] ? kBelow : 0u) | (j != lo[1] ? kBelow << 1 : 0u) |
+                                 (k != lo[2] ? kBelow << 2 : 0u) | (i < lo[0] || j < lo[1] || k < lo[2] ? kWide : 0u);
           const std::size_t c = (static_cast<std::size_t>(k) * gn_[1] + j) * gn_[0] + i;
           for (uint32_t t = gstart_[c]; t < gstart_[c + 1]; ++t) {
             const GEntry& e = gitems_[t];
@@ -1469,7 +1502,7 @@ class Simplifier {
   std::vector<Job> jobs_;  // the round's picked collapses, in rank order
   std::vector<uint32_t> sort_tmp_;
   // The face grid.
-  float glo_[3] = {0, 0, 0}, gtop_[3] = {0, 0, 0}, ginv_ = 1;
+  float glo_[3] = {0, 0, 0}, gtop_[3] = {0, 0, 0}, ginv_ = 1, gmargin_ = 1;
   double gext_[3] = {0, 0, 0};
   uint32_t gn_[3] = {1, 1, 1};
   // Tens of megabytes rebuilt and appended to each round: huge pages (the first round's
@@ -1486,7 +1519,7 @@ class Simplifier {
 QemResult simplify_qem(const MeshView& mesh, std::span<const uint8_t> locked, const QemParams& params,
                        const QemTopology* topology) {
   assert(locked.empty() || locked.size() == mesh.num_vertices());
-  assert(mesh.num_faces() < (std::size_t{1} << 28));
+  assert(mesh.num_faces() < (std::size_t{1} << 27));
   assert(!topology || (topology->corner_table && topology->vertex_corners &&
                        topology->corner_table->opp.size() == mesh.tri.size()));
   Simplifier s(mesh, locked, params, topology);

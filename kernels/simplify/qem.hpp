@@ -133,7 +133,7 @@ struct QemTopology {
 
 /// Simplifies `mesh` (world coordinates) by constrained edge collapses. `locked` is empty or has
 /// one entry per vertex (non-zero: locked). Input faces with out-of-range ids, and meshes of
-/// 2^28 faces or more (the face grid packs ids in 28 bits), are precondition violations (the
+/// 2^27 faces or more (the face grid packs ids in 27 bits), are precondition violations (the
 /// engine validates); defective input (borders, non-manifold
 /// edges, mixed orientation) is handled by freezing what cannot be collapsed safely.
 QemResult simplify_qem(const MeshView& mesh, std::span<const uint8_t> locked, const QemParams& params = {},
