@@ -236,6 +236,8 @@ struct Scratch {
   // certified; slot 0-62 its bit in rim masks, kNoSlot for the rim vertices past 63.
   std::vector<uint32_t> mark;
   std::vector<uint64_t> fmask;  // per moved face: the slots of its rim vertices
+  std::vector<FBox> fbox;       // per moved face: its box (packed)
+  std::vector<uint32_t> hits;   // the entries a query found
   uint32_t stamp = 0;
 };
 
@@ -1066,8 +1068,10 @@ class Simplifier {
     FBox all = kEmptyBox;
     uint32_t slots = 0;
     s.fmask.resize(j.moved);
+    s.fbox.resize(j.moved);
     for (uint32_t i = 0; i < j.moved; ++i) {
       grow(all, mine[i].box);
+      s.fbox[i] = mine[i].box;
       uint64_t fm = 0;
       for (uint32_t v : mine[i].v) {
         if (v == sv) continue;
@@ -1078,15 +1082,30 @@ class Simplifier {
       }
       s.fmask[i] = fm;
     }
-    return query(all, [&](uint32_t ref) {
+    // The entries first, each one's face prefetched, then their tests: the face look-ups of a
+    // query's some 50 entries are cache misses, and this way they overlap.
+    s.hits.clear();
+    query(all, [&](uint32_t ref) {
+      if (ref & kPending) {
+        __builtin_prefetch(&mf_[ref & kRefIndex]);
+      } else {
+        __builtin_prefetch(&tri_[3 * std::size_t{ref & kRefIndex}]);
+        __builtin_prefetch(&gbox_[ref & kRefIndex]);
+      }
+      s.hits.push_back(ref);
+      return true;
+    });
+    const FBox* fbox = s.fbox.data();
+    const uint64_t* fmask = s.fmask.data();
+    return std::all_of(s.hits.begin(), s.hits.end(), [&](uint32_t ref) {
       if (ref & kPending) {
         // A face as another collapse of this round would move it: only better-ranked ones count.
         const NewFace& o = mf_[ref & kRefIndex];
         const uint32_t b = o.job;
         if (b >= self) return true;
         for (uint32_t i = 0; i < j.moved; ++i) {
+          if (!overlap(fbox[i], o.box)) continue;
           const NewFace& f = mine[i];
-          if (!overlap(f.box, o.box)) continue;
           bool proper = false;
           for (uint32_t v : o.v)
             if ((v == f.v[0] || v == f.v[1] || v == f.v[2]) && certify(v, j, &jobs_[b], b, s)) proper = true;
@@ -1117,9 +1136,8 @@ class Simplifier {
       bool have = false;
       Vec3d gt[3];
       for (uint32_t i = 0; i < j.moved; ++i) {
-        if (s.fmask[i] & proper) continue;
+        if ((fmask[i] & proper) || !overlap(fbox[i], gb)) continue;
         const NewFace& f = mine[i];
-        if (!overlap(f.box, gb)) continue;
         if (!have) {
           for (int k = 0; k < 3; ++k) gt[k] = pos(gv[k]);
           have = true;
