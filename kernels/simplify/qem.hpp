@@ -50,13 +50,14 @@
 // removing a handful of faces each (1M -> 100k with locks took 46 rounds, 25 of them for the
 // last 1,040 faces; now 21). Self-intersections: each collapse's moved faces are tested exactly
 // against the faces near them, found through a uniform grid of face boxes built whole every
-// round (cells of about three current edge lengths; the live faces and the round's pending
-// moves, no stale entries); pairs sharing a
+// round (cells of about three current edge lengths; 16-byte entries with the box quantised
+// to its cell; a box narrower than 0.9 cell has one entry, in the cell of its low corner,
+// and queries start a cell early; wider ones have one per cell they meet); pairs sharing a
 // vertex whose new star provably embeds in a coordinate projection (all faces of one
-// orientation, winding number one) are proper and skipped. Before the tests every picked
-// collapse publishes its moved faces in the grid as pending entries, and each collapse is also
-// tested against the pending faces of the better-ranked collapses of its round (applied or
-// not), so collapses applied together never intersect each other either. Refused vertices try
+// orientation, winding number one) are proper and skipped. The grid also holds every checked
+// collapse's moved faces as pending entries, and each collapse is also tested against the
+// pending faces of the better-ranked collapses of its round (applied or not), so collapses
+// applied together never intersect each other either. Refused vertices try
 // their next-cheapest edge (up to three) until their neighbourhood changes.
 //
 // Mine coordinates: quadrics and costs work relative to the bounding-box centre in double; the
