@@ -345,62 +345,53 @@ TEST(Simplify, OpenSheetKeepsItsBorder) {
   EXPECT_NEAR(free.area, before.area, 0.02 * before.area);
 }
 
-TEST(Simplify, NestedShellsNeedTheSelfIntersectionTests) {
-  // A hollow lens: an outer shell and an inner one 1 m inside it. Simplifying the outer shell
-  // cuts chords inward by more than the gap, through the inner shell, unless every collapse is
-  // tested exactly against the faces near it.
+namespace {
+
+// A hollow lens: an outer shell of `outer` triangles and an inner one 1 m inside it, of `inner`
+// triangles, facing the cavity.
+Mesh nested_shells(std::size_t outer, std::size_t inner) {
   GenerateParams g;
-  g.triangles = 20000;
+  g.triangles = outer;
   g.bump = 0.0;
   Mesh m = generate_orebody(g);
   GenerateParams h = g;
+  h.triangles = inner;
   h.semi_x -= 1.0, h.semi_y -= 1.0, h.semi_z -= 1.0;
-  const Mesh inner = generate_orebody(h);
+  const Mesh in = generate_orebody(h);
   const auto off = static_cast<uint32_t>(m.num_vertices());
-  for (std::size_t v = 0; v < inner.num_vertices(); ++v) m.add_vertex(inner.x[v], inner.y[v], inner.z[v]);
-  for (std::size_t f = 0; f < inner.num_faces(); ++f)  // facing the cavity
-    m.add_face(inner.tri[3 * f] + off, inner.tri[3 * f + 2] + off, inner.tri[3 * f + 1] + off);
+  for (std::size_t v = 0; v < in.num_vertices(); ++v) m.add_vertex(in.x[v], in.y[v], in.z[v]);
+  for (std::size_t f = 0; f < in.num_faces(); ++f) m.add_face(in.tri[3 * f] + off, in.tri[3 * f + 2] + off, in.tri[3 * f + 1] + off);
+  return m;
+}
+
+// Simplifying the outer shell cuts chords inward by more than the gap, through the inner shell,
+// unless every collapse is tested exactly against the faces near it: with the tests the result
+// is a valid solid and refusals were needed; without them it pierces the inner shell.
+void expect_the_tests_keep_the_shells_apart(const Mesh& m, double ratio, std::size_t min_refused) {
   ASSERT_TRUE(check(m).valid);
   SimplifyParams p;
-  p.ratio = 0.05;
+  p.ratio = ratio;
   p.feature_angle_deg = 180;  // the rim is sharp; let it simplify too
   const SimplifyResult r = simplify(m, p);
-  EXPECT_GT(r.report.refused_self_intersection, 100u);
+  EXPECT_GT(r.report.refused_self_intersection, min_refused);
   EXPECT_TRUE(r.report.target_reached);
   expect_valid_solid(r.mesh);
-  // Without the tests the same simplification pierces the inner shell.
   p.check_self_intersections = false;
   const SimplifyResult u = simplify(m, p);
-  EXPECT_GT(check(u.mesh).self_intersecting_pairs, 100u);
+  EXPECT_GT(check(u.mesh).self_intersecting_pairs, min_refused);
+}
+
+}  // namespace
+
+TEST(Simplify, NestedShellsNeedTheSelfIntersectionTests) {
+  expect_the_tests_keep_the_shells_apart(nested_shells(20000, 20000), 0.05, 100);
 }
 
 TEST(Simplify, NestedShellsOfDifferentSizesNeedTheSelfIntersectionTests) {
-  // The same with a coarse inner shell: its faces are several times wider than the face grid's
-  // cells (sized by the mean edge, which the fine outer shell sets), so the grid keeps them as
-  // wide entries in every cell they meet; the collapses of the outer shell still see them.
-  GenerateParams g;
-  g.triangles = 20000;
-  g.bump = 0.0;
-  Mesh m = generate_orebody(g);
-  GenerateParams h = g;
-  h.triangles = 1500;
-  h.semi_x -= 1.0, h.semi_y -= 1.0, h.semi_z -= 1.0;
-  const Mesh inner = generate_orebody(h);
-  const auto off = static_cast<uint32_t>(m.num_vertices());
-  for (std::size_t v = 0; v < inner.num_vertices(); ++v) m.add_vertex(inner.x[v], inner.y[v], inner.z[v]);
-  for (std::size_t f = 0; f < inner.num_faces(); ++f)
-    m.add_face(inner.tri[3 * f] + off, inner.tri[3 * f + 2] + off, inner.tri[3 * f + 1] + off);
-  ASSERT_TRUE(check(m).valid);
-  SimplifyParams p;
-  p.ratio = 0.08;
-  p.feature_angle_deg = 180;
-  const SimplifyResult r = simplify(m, p);
-  EXPECT_GT(r.report.refused_self_intersection, 20u);
-  EXPECT_TRUE(r.report.target_reached);
-  expect_valid_solid(r.mesh);
-  p.check_self_intersections = false;
-  const SimplifyResult u = simplify(m, p);
-  EXPECT_GT(check(u.mesh).self_intersecting_pairs, 20u);
+  // A coarse inner shell: its faces are several times wider than the face grid's cells (sized
+  // by the mean edge, which the fine outer shell sets), so the grid keeps them as wide entries
+  // in every cell they meet; the collapses of the outer shell must still see them.
+  expect_the_tests_keep_the_shells_apart(nested_shells(20000, 1500), 0.08, 20);
 }
 
 TEST(Simplify, RealCaseronStaysValid) {
