@@ -1206,8 +1206,11 @@ class Simplifier {
     }
   }
 
-  /// After every collapse of the round is applied: edge costs around the survivor, and a count
-  /// of the survivors next to each vertex (round << 2 | count, saturating at 3).
+  /// Right after the collapse is applied (while its neighbourhood is in cache): edge costs
+  /// around the survivor, and a count of the survivors next to each vertex (round << 2 | count,
+  /// saturating at 3). Other collapses of the round being applied meanwhile change nothing this
+  /// reads: the survivor's fan, its neighbours' flags, quadrics and positions are theirs only if
+  /// an end of theirs were next to the survivor, which the picking rules out.
   void refresh_costs(const Job& j, uint32_t round) {
     for_edges(j.plan.survivor, [&](uint32_t x, uint32_t e) {
       store_edge_cost(e);
@@ -1439,12 +1442,14 @@ class Simplifier {
       }
       std::erase_if(jobs, [](const Job& j) { return j.verdict != Verdict::ok; });
       renamed_.resize(offset);
-      for_jobs(64, [&](uint32_t i) { apply(jobs[i]); });
+      for_jobs(64, [&](uint32_t i) {
+        apply(jobs[i]);
+        refresh_costs(jobs[i], round);
+      });
       for (const Job& j : jobs) {
         alive_faces_ -= j.e1 != kNone ? 2 : 1;
         stats_.max_error = std::max(stats_.max_error, std::sqrt(j.plan.cost));
       }
-      for_jobs(64, [&](uint32_t i) { refresh_costs(jobs[i], round); });
       for_jobs(64, [&](uint32_t i) { refresh_candidates(jobs[i], round); });
       stats_.collapses += jobs.size();
       time_apply_ += seconds_since(t);
