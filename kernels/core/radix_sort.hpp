@@ -6,6 +6,7 @@
 #pragma once
 
 #include <algorithm>
+#include <bit>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -15,6 +16,9 @@
 namespace lode::kernels {
 
 inline constexpr int kRadixBits = 11;  // 2048 buckets a pass
+
+/// The key_bits for keys below `count` (0 when there is at most one key value).
+inline int radix_key_bits(uint64_t count) noexcept { return count > 1 ? static_cast<int>(std::bit_width(count - 1)) : 0; }
 
 /// Sorts `data` stably by key(element), keys below 2^key_bits; `tmp` is scratch (resized).
 template <class Vec, class Key>

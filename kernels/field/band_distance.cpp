@@ -235,10 +235,8 @@ DistanceBand band_distance(const MeshView& m, const std::array<double, 3>& o, do
     auto dense = [&](const Pair& p) {
       return (((p.key >> 42) & mask) - lo[0]) * ny * nz + (((p.key >> 21) & mask) - lo[1]) * nz + ((p.key & mask) - lo[2]);
     };
-    int bits = 0;
-    while (bits < 64 && (uint64_t{1} << bits) < nx * ny * nz) ++bits;
     std::vector<Pair, HugePageNoInitAllocator<Pair>> tmp;
-    stable_radix_sort(pairs, tmp, dense, bits);
+    stable_radix_sort(pairs, tmp, dense, radix_key_bits(nx * ny * nz));
   }
   band.leaf_face_pairs = pairs.size();
   std::vector<std::size_t> run;  // start of each leaf's pairs

@@ -675,7 +675,7 @@ class Simplifier {
         GEntry e;
         e.ref = ref;
         for (int k = 0; k < 3; ++k) e.lo[k] = quantise(b.lo[k], k, first[k], false), e.hi[k] = quantise(b.hi[k], k, first[k], true);
-        gitems_[std::atomic_ref<uint32_t>(gcursor_[home_cell(b)]).fetch_add(1, std::memory_order_relaxed)] = e;
+        gitems_[std::atomic_ref<uint32_t>(gcursor_[cell_index(first[0], first[1], first[2])]).fetch_add(1, std::memory_order_relaxed)] = e;
         return;
       }
       ref |= kWide;
@@ -742,8 +742,11 @@ class Simplifier {
   [[nodiscard]] bool narrow(const FBox& b) const noexcept {
     return (b.hi[0] - b.lo[0]) * ginv_ < kNarrow && (b.hi[1] - b.lo[1]) * ginv_ < kNarrow && (b.hi[2] - b.lo[2]) * ginv_ < kNarrow;
   }
+  [[nodiscard]] std::size_t cell_index(uint32_t i, uint32_t j, uint32_t k) const noexcept {
+    return (static_cast<std::size_t>(k) * gn_[1] + j) * gn_[0] + i;
+  }
   [[nodiscard]] std::size_t home_cell(const FBox& b) const noexcept {
-    return (static_cast<std::size_t>(cell_of(b.lo[2], 2)) * gn_[1] + cell_of(b.lo[1], 1)) * gn_[0] + cell_of(b.lo[0], 0);
+    return cell_index(cell_of(b.lo[0], 0), cell_of(b.lo[1], 1), cell_of(b.lo[2], 2));
   }
   template <class F>
   void for_cells(const FBox& b, F&& f) const {
@@ -753,7 +756,7 @@ class Simplifier {
     for (at[2] = lo[2]; at[2] <= hi[2]; ++at[2])
       for (at[1] = lo[1]; at[1] <= hi[1]; ++at[1])
         for (at[0] = lo[0]; at[0] <= hi[0]; ++at[0])
-          f((static_cast<std::size_t>(at[2]) * gn_[1] + at[1]) * gn_[0] + at[0], static_cast<const uint32_t*>(at));
+          f(cell_index(at[0], at[1], at[2]), static_cast<const uint32_t*>(at));
   }
   /// f(ref) once for every entry whose (quantised) box meets box b: a narrow entry in its one
   /// cell (from a cell before b's on each axis), a wide one in the cell holding the low corner
@@ -774,7 +777,7 @@ class Simplifier {
           // the cells before b's.
           const uint32_t later = (i != lo[0] ? kBelow : 0u) | (j != lo[1] ? kBelow << 1 : 0u) |
                                  (k != lo[2] ? kBelow << 2 : 0u) | (i < lo[0] || j < lo[1] || k < lo[2] ? kWide : 0u);
-          const std::size_t c = (static_cast<std::size_t>(k) * gn_[1] + j) * gn_[0] + i;
+          const std::size_t c = cell_index(i, j, k);
           for (uint32_t t = gstart_[c]; t < gstart_[c + 1]; ++t) {
             const GEntry& e = gitems_[t];
             // Branch-free: most entries miss.
@@ -1267,9 +1270,7 @@ class Simplifier {
   void by_vertex(const std::vector<Job>& jobs, std::vector<uint32_t>& out) {
     out.resize(jobs.size());
     for (std::size_t i = 0; i < jobs.size(); ++i) out[i] = static_cast<uint32_t>(i);
-    int bits = 1;
-    while (bits < 32 && (std::size_t{1} << bits) < nv_) ++bits;
-    stable_radix_sort(out, sort_tmp_, [&](uint32_t i) { return uint64_t{jobs[i].u}; }, bits);
+    stable_radix_sort(out, sort_tmp_, [&](uint32_t i) { return uint64_t{jobs[i].u}; }, radix_key_bits(nv_));
   }
   /// The candidates (cost key, vertex) within the bound, in vertex order, collected in parallel.
   using Ranked = std::vector<std::pair<uint32_t, uint32_t>, HugePageNoInitAllocator<std::pair<uint32_t, uint32_t>>>;
@@ -1319,8 +1320,9 @@ class Simplifier {
       stable_radix_sort(order, tmp, [](const std::pair<uint32_t, uint32_t>& e) { return uint64_t{e.first}; }, 32);
 
       // Pick, cheapest first, collapses whose ends are not in the one-rings of the ends of
-      // those already picked and that share no opposite vertex with them, up to the round's
-      // face goal and error goal (1.5x the cost at the goal's rank, after meshoptimizer).
+      // those already picked and that share no opposite vertex with them, up to the error goal
+      // (1.5x the cost at the goal's rank, after meshoptimizer) while short of the face goal,
+      // then spares (see qem.hpp).
       const std::size_t goal = no_target_ ? alive_faces_ : alive_faces_ - target_;
       const std::size_t goal_collapses = std::max<std::size_t>(1, goal / 2);
       float error_goal = kInfF;
