@@ -394,6 +394,99 @@ TEST(Simplify, NestedShellsOfDifferentSizesNeedTheSelfIntersectionTests) {
   expect_the_tests_keep_the_shells_apart(nested_shells(20000, 1500), 0.08, 20);
 }
 
+TEST(Simplify, SameFacingNestedShellsAreKeptApartToo) {
+  // Both shells face outwards (not a solid with a cavity): over the top, every face near a
+  // collapse of the outer shell faces up, so only the shells being different components keeps
+  // the one-sheet proof from standing in for the tests there.
+  Mesh m = nested_shells(20000, 20000);
+  const std::size_t half = m.num_faces() / 2;
+  for (std::size_t f = half; f < m.num_faces(); ++f) std::swap(m.tri[3 * f + 1], m.tri[3 * f + 2]);
+  ASSERT_EQ(check(m).self_intersecting_pairs, 0u);
+  SimplifyParams p;
+  p.ratio = 0.05;
+  p.feature_angle_deg = 180;
+  const SimplifyResult r = simplify(m, p);
+  EXPECT_GT(r.report.refused_self_intersection, 100u);
+  EXPECT_EQ(check(r.mesh).self_intersecting_pairs, 0u);
+}
+
+TEST(Simplify, ShellsJoinedByATunnelAreOneComponentAndKeptApart) {
+  // The hollow lens with a tunnel through its wall at the top: one closed, embedded component,
+  // so only which way the faces face (the outer shell up, the cavity's roof down) keeps the
+  // one-sheet proof from standing in for the tests where the two shells are close.
+  Mesh m = nested_shells(20000, 20000);
+  const std::size_t half = m.num_faces() / 2;
+  std::size_t top = 0;  // the outer face highest up; the inner shell has the same grid
+  const auto zc = [&](std::size_t f) { return m.z[m.tri[3 * f]] + m.z[m.tri[3 * f + 1]] + m.z[m.tri[3 * f + 2]]; };
+  for (std::size_t f = 0; f < half; ++f)
+    if (zc(f) > zc(top)) top = f;
+  const uint32_t a = m.tri[3 * top], b = m.tri[3 * top + 1], c = m.tri[3 * top + 2];
+  const uint32_t in = static_cast<uint32_t>(half + top);
+  const uint32_t a2 = m.tri[3 * in], c2 = m.tri[3 * in + 1], b2 = m.tri[3 * in + 2];  // reversed
+  Mesh t;
+  t.x = m.x, t.y = m.y, t.z = m.z;
+  for (std::size_t f = 0; f < m.num_faces(); ++f)
+    if (f != top && f != in) t.add_face(m.tri[3 * f], m.tri[3 * f + 1], m.tri[3 * f + 2]);
+  for (const auto& [p0, p1, q0, q1] : {std::array{a, b, a2, b2}, std::array{b, c, b2, c2}, std::array{c, a, c2, a2}}) {
+    t.add_face(p0, p1, q1);
+    t.add_face(p0, q1, q0);
+  }
+  const CheckReport before = check(t);
+  ASSERT_TRUE(before.valid);
+  ASSERT_EQ(before.components, 1u);
+  SimplifyParams p;
+  p.ratio = 0.05;
+  p.feature_angle_deg = 180;
+  const SimplifyResult r = simplify(t, p);
+  EXPECT_GT(r.report.refused_self_intersection, 100u);
+  expect_valid_solid(r.mesh);
+}
+
+// The kernel on an orebody at mine coordinates with locks, with and without the one-sheet proof.
+struct ProofRun {
+  kernels::QemResult with, without;
+};
+ProofRun run_with_and_without_the_proof(const Mesh& m, std::size_t faces) {
+  std::vector<uint8_t> locked(m.num_vertices(), 0);
+  const std::vector<uint8_t> near = near_lines(m, surface_lines(m.num_faces()), 4.0);
+  for (std::size_t v = 0; v < m.num_vertices(); ++v) locked[v] = near[v];
+  kernels::QemParams p;
+  p.target_faces = faces;
+  ProofRun r{kernels::simplify_qem(view(m), locked, p), {}};
+  p.one_sheet_proof = false;
+  r.without = kernels::simplify_qem(view(m), locked, p);
+  return r;
+}
+
+TEST(Simplify, TheOneSheetProofGivesTheVerdictsOfTheTests) {
+  // Both decide exactly, so the output is the same bits; the proof must also do the work.
+  const Mesh m = orebody(100000, 3);
+  const ProofRun r = run_with_and_without_the_proof(m, 10000);
+  EXPECT_TRUE(r.with.x == r.without.x && r.with.y == r.without.y && r.with.z == r.without.z);
+  EXPECT_EQ(r.with.tri, r.without.tri);
+  EXPECT_EQ(r.with.stats.refused_self_intersection, r.without.stats.refused_self_intersection);
+  EXPECT_EQ(r.without.stats.one_sheet_proofs, 0u);
+  EXPECT_GT(r.with.stats.one_sheet_proofs, r.with.stats.collapses / 2);
+  Mesh out;
+  out.x = r.with.x, out.y = r.with.y, out.z = r.with.z, out.tri = r.with.tri;
+  expect_valid_solid(out);
+}
+
+TEST(Simplify, NoOneSheetProofOnASelfIntersectingComponent) {
+  // One vertex of the top pushed down through the bottom: the lens is no longer embedded, so
+  // faces facing one way near a collapse prove nothing (a sheet may then cross itself).
+  Mesh m = orebody(20000, 3);
+  std::size_t top = 0;
+  for (std::size_t v = 0; v < m.num_vertices(); ++v)
+    if (m.z[v] > m.z[top]) top = v;
+  m.z[top] -= 400.0;
+  const std::size_t before = check(m).self_intersecting_pairs;
+  ASSERT_GT(before, 0u);
+  const ProofRun r = run_with_and_without_the_proof(m, 4000);
+  EXPECT_EQ(r.with.stats.one_sheet_proofs, 0u);
+  EXPECT_EQ(r.with.tri, r.without.tri);
+}
+
 TEST(Simplify, RealCaseronStaysValid) {
   const Mesh m = io::read_mesh(test::data_path("real/caseron.off"));
   SimplifyParams p;

@@ -24,6 +24,31 @@ void parallel_blocks(std::size_t n, std::size_t grain, F&& f) {
                     [&](const tbb::blocked_range<std::size_t>& r) { f(r.begin(), r.end()); });
 }
 
+/// out = map(i) for every i in [0, n) with keep(i), in increasing i whatever the thread count;
+/// counted, then written, in parallel over fixed blocks. `Out` is a vector-like container.
+template <class Out, class Keep, class Map>
+void parallel_filter(std::size_t n, Keep&& keep, Map&& map, Out& out) {
+  const std::size_t blocks = std::clamp<std::size_t>(n / 16384, 1, 256);
+  const std::size_t block = (n + blocks - 1) / blocks;
+  std::vector<std::size_t> start(blocks + 1, 0);
+  parallel_blocks(blocks, 1, [&](std::size_t b0, std::size_t b1) {
+    for (std::size_t b = b0; b < b1; ++b) {
+      std::size_t k = 0;
+      for (std::size_t i = b * block; i < std::min(n, (b + 1) * block); ++i) k += keep(i) ? 1 : 0;
+      start[b + 1] = k;
+    }
+  });
+  for (std::size_t b = 0; b < blocks; ++b) start[b + 1] += start[b];
+  out.resize(start[blocks]);
+  parallel_blocks(blocks, 1, [&](std::size_t b0, std::size_t b1) {
+    for (std::size_t b = b0; b < b1; ++b) {
+      std::size_t at = start[b];
+      for (std::size_t i = b * block; i < std::min(n, (b + 1) * block); ++i)
+        if (keep(i)) out[at++] = map(i);
+    }
+  });
+}
+
 /// Deterministic reduction: T partial = block(begin, end) over fixed blocks of `block` items,
 /// combined left to right with combine(acc, partial). Floating-point sums come out identical
 /// whatever the thread count because block boundaries and combine order are fixed.

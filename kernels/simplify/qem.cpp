@@ -23,6 +23,8 @@
 #include "kernels/geometry/predicates.hpp"
 #include "kernels/geometry/tri_tri_intersect.hpp"
 #include "kernels/geometry/vec3.hpp"
+#include "kernels/spatial/self_intersection.hpp"
+#include "kernels/topology/components.hpp"
 #include "kernels/topology/corner_table.hpp"
 
 namespace lode::kernels {
@@ -117,6 +119,17 @@ inline double second_coord(const Vec3d& p, int drop) noexcept {
   return drop == 0 ? p.z : (drop == 1 ? p.x : p.y);
 }
 
+/// Which way a triangle faces along each axis, exactly: bit k when its projection dropping axis
+/// k (orient_projected) is positive, bit 3 + k when negative (neither: edge-on).
+inline uint8_t facing(const Vec3d& a, const Vec3d& b, const Vec3d& c) noexcept {
+  uint8_t m = 0;
+  for (int k = 0; k < 3; ++k) {
+    const int o = orient_projected(a, b, c, k);
+    m = static_cast<uint8_t>(m | (o > 0 ? 1u << k : (o < 0 ? 8u << k : 0u)));
+  }
+  return m;
+}
+
 inline bool exactly_collinear(const Vec3d& a, const Vec3d& b, const Vec3d& c) noexcept {
   return orient_projected(a, b, c, 0) == 0 && orient_projected(a, b, c, 1) == 0 && orient_projected(a, b, c, 2) == 0;
 }
@@ -198,12 +211,15 @@ struct Job {
   uint32_t offset = 0;        // where they are listed in the round's corner buffer
   uint32_t moved = 0;         // faces whose geometry changes
   uint32_t moved_offset = 0;  // where they are in the round's face buffer
+  FBox reach{};               // a box holding every face the collapse removes, moves or keeps around its ends
+  bool proved = false;        // free of self-intersections by the one-sheet proof (see one_sheet)
 };
 
 // A face as it will be after a collapse.
 struct NewFace {
   uint32_t id;
   uint32_t job;  // the job moving it (set when the round's grid is built)
+  uint8_t facing;  // see facing()
   uint32_t v[3];
   Vec3d t[3];
   FBox box;
@@ -238,6 +254,7 @@ struct Scratch {
   std::vector<uint64_t> fmask;  // per moved face: the slots of its rim vertices
   std::vector<FBox> fbox;       // per moved face: its box (packed)
   std::vector<uint32_t> hits;   // the entries a query found
+  std::vector<Vec3d> pts;
   uint32_t stamp = 0;
 };
 
@@ -385,6 +402,7 @@ class Simplifier {
       if ((vflag_[v] & kFrozen) && !(vflag_[v] & kLocked)) ++stats_.frozen_vertices;
       if (vflag_[v] & kLocked) ++stats_.locked_vertices;
     }
+    if (params_.check_self_intersections && params_.one_sheet_proof) find_sheets(m, vc);
 
     // Edge costs, one per undirected edge, stored at both of its corners.
     parallel_blocks(tri_.size(), kGrain, [&](std::size_t lo, std::size_t hi) {
@@ -418,6 +436,31 @@ class Simplifier {
   }
 
  private:
+  // ---- sheets (the one-sheet proof, see one_sheet) ----
+  /// fkey_: per face, its sheet (the index of its connected component when that component is a
+  /// closed, consistently oriented manifold without self-intersections, else kNoSheet) << 6 |
+  /// facing(). Such a component bounds a solid, so along any line the faces it crosses alternate
+  /// in facing; collapses keep it so (they never break the manifold nor make an intersection).
+  static constexpr uint32_t kNoSheet = (1u << 26) - 2, kEmptyCell = 0xFFFFFFFFu, kWideHome = 0xFFFFFFFFu;
+  void find_sheets(const MeshView& m, const VertexCorners& vc) {
+    const Components comp = connected_components(tri_, nv_);
+    std::vector<uint8_t> dirty(comp.count, 0);
+    for (std::size_t f = 0; f < nf_; ++f)
+      for (int k = 0; k < 3; ++k)
+        if (vflag_[tri_[3 * f + static_cast<std::size_t>(k)]] & (kBorder | kFrozen)) dirty[comp.face_component[f]] = 1;
+    SelfIntersectionOptions so;
+    so.vertex_corners = &vc;
+    for (const auto& [f, g] : self_intersections(m, so)) dirty[comp.face_component[f]] = dirty[comp.face_component[g]] = 1;
+    fkey_.resize(nf_);
+    parallel_blocks(nf_, kGrain, [&](std::size_t lo, std::size_t hi) {
+      for (std::size_t f = lo; f < hi; ++f) {
+        const uint32_t c = comp.face_component[f];
+        const uint32_t sheet = dirty[c] || c >= kNoSheet ? kNoSheet : c;
+        fkey_[f] = sheet << 6 | facing(pos(tri_[3 * f]), pos(tri_[3 * f + 1]), pos(tri_[3 * f + 2]));
+      }
+    });
+  }
+
   // ---- positions ----
   [[nodiscard]] Vec3d pos(uint32_t v) const noexcept { return {x_[v], y_[v], z_[v]}; }
   [[nodiscard]] Vec3d local(const Vec3d& p) const noexcept {
@@ -616,8 +659,17 @@ class Simplifier {
   /// but the cells stay contiguous, sized to the current faces and free of superseded entries:
   /// appending each round's entries to per-cell lists instead left half of every query's scan
   /// in scattered, mostly stale list nodes.
-  void build_grid(std::span<const Job> jobs, std::span<const uint32_t> order) {
+  void build_grid(std::span<Job> jobs, std::span<const uint32_t> order) {
     Big<FBox>& box = gbox_;
+    // The live faces, in id order (dropping the dead ones costs a pass over the live ones only).
+    if (box.empty()) {
+      live_.reserve(nf_);
+      for (std::size_t f = 0; f < nf_; ++f)
+        if (!fdead_[f]) live_.push_back(static_cast<uint32_t>(f));
+    } else {
+      std::erase_if(live_, [&](uint32_t f) { return fdead_[f] != 0; });
+    }
+    const std::size_t nlive = live_.size();
     if (box.empty()) {
       // The extent is taken once: faces that move out later are clamped into the border cells.
       box.resize(nf_);
@@ -658,38 +710,6 @@ class Simplifier {
     gmargin_ = static_cast<float>((kNarrow + 0.05) * h);
     gstart_.resize(cells + 1);
     gcursor_.resize(cells);
-    std::fill(gstart_.begin(), gstart_.end(), 0u);
-    const auto count = [&](const FBox& b) {
-      if (narrow(b)) {
-        std::atomic_ref<uint32_t>(gstart_[home_cell(b) + 1]).fetch_add(1, std::memory_order_relaxed);
-        return;
-      }
-      for_cells(b, [&](std::size_t c, const uint32_t*) {
-        std::atomic_ref<uint32_t>(gstart_[c + 1]).fetch_add(1, std::memory_order_relaxed);
-      });
-    };
-    const auto put = [&](const FBox& b, uint32_t ref) {
-      uint32_t first[3];
-      for (int k = 0; k < 3; ++k) first[k] = cell_of(b.lo[k], k);
-      if (narrow(b)) {
-        GEntry e;
-        e.ref = ref;
-        for (int k = 0; k < 3; ++k) e.lo[k] = quantise(b.lo[k], k, first[k], false), e.hi[k] = quantise(b.hi[k], k, first[k], true);
-        gitems_[std::atomic_ref<uint32_t>(gcursor_[cell_index(first[0], first[1], first[2])]).fetch_add(1, std::memory_order_relaxed)] = e;
-        return;
-      }
-      ref |= kWide;
-      for_cells(b, [&](std::size_t c, const uint32_t* at) {
-        GEntry e;
-        e.ref = ref;
-        for (int k = 0; k < 3; ++k) {
-          e.lo[k] = quantise(b.lo[k], k, at[k], false);
-          e.hi[k] = quantise(b.hi[k], k, at[k], true);
-          if (first[k] < at[k]) e.ref |= kBelow << k;
-        }
-        gitems_[std::atomic_ref<uint32_t>(gcursor_[c]).fetch_add(1, std::memory_order_relaxed)] = e;
-      });
-    };
     const auto pending = [&](auto&& f) {
       parallel_blocks(jobs.size(), 256, [&](std::size_t lo, std::size_t hi) {
         for (std::size_t q = lo; q < hi; ++q) {
@@ -700,22 +720,164 @@ class Simplifier {
         }
       });
     };
-    parallel_blocks(nf_, kGrain, [&](std::size_t lo, std::size_t hi) {
-      for (std::size_t f = lo; f < hi; ++f)
-        if (!fdead_[f]) count(box[f]);
-    });
-    pending([&](uint32_t, uint32_t m) { count(mf_[m].box); });
+    // With proofs: first the cells' keys (every live and pending face stamps the cells its
+    // entries would go to), then the proofs, and entries only in the cells that the queries
+    // of the collapses left unproved scan.
+    const bool proofs = !fkey_.empty();
+    bool any_needed = !proofs;
+    if (proofs) {
+      gcell_.resize(cells);
+      gneed_.resize(cells);
+      parallel_blocks(cells, 65536, [&](std::size_t lo, std::size_t hi) {
+        std::fill(gcell_.begin() + static_cast<std::ptrdiff_t>(lo), gcell_.begin() + static_cast<std::ptrdiff_t>(hi), kEmptyCell);
+        std::fill(gneed_.begin() + static_cast<std::ptrdiff_t>(lo), gneed_.begin() + static_cast<std::ptrdiff_t>(hi), uint8_t{0});
+      });
+      const auto stamp = [&](std::size_t c, uint32_t k) {
+        std::atomic_ref<uint32_t> cell(gcell_[c]);
+        uint32_t old = cell.load(std::memory_order_relaxed);
+        for (;;) {
+          const uint32_t now = join_keys(old, k);
+          if (now == old || cell.compare_exchange_weak(old, now, std::memory_order_relaxed)) break;
+        }
+      };
+      // Returns the face's one cell, or kWideHome.
+      const auto stamp_face = [&](const FBox& b, uint32_t k) -> uint32_t {
+        if (narrow(b)) {
+          const auto c = static_cast<uint32_t>(home_cell(b));
+          stamp(c, k);
+          return c;
+        }
+        for_cells(b, [&](std::size_t c, const uint32_t*) { stamp(c, k); });
+        return kWideHome;
+      };
+      ghome_.resize(nf_);
+      parallel_blocks(nlive, kGrain, [&](std::size_t lo, std::size_t hi) {
+        for (std::size_t i = lo; i < hi; ++i) {
+          const uint32_t f = live_[i];
+          ghome_[f] = stamp_face(box[f], fkey_[f]);
+        }
+      });
+      mhome_.resize(mf_.size());
+      pending([&](uint32_t, uint32_t m) { mhome_[m] = stamp_face(mf_[m].box, (fkey_[mf_[m].id] & ~63u) | mf_[m].facing); });
+      std::atomic<bool> unproved{false};
+      parallel_blocks(jobs.size(), 256, [&](std::size_t lo, std::size_t hi) {
+        for (std::size_t q = lo; q < hi; ++q) {
+          Job& j = jobs[order[q]];
+          j.proved = j.verdict == Verdict::ok && one_sheet(j);
+          if (j.verdict != Verdict::ok || j.proved || j.moved == 0) continue;
+          unproved.store(true, std::memory_order_relaxed);
+          for_query_cells(moved_box(j), [&](std::size_t c, const uint32_t*) {
+            std::atomic_ref<uint8_t>(gneed_[c]).store(1, std::memory_order_relaxed);
+            return true;
+          });
+        }
+      });
+      any_needed = unproved.load();
+    }
+    const auto needed = [&](std::size_t c) { return !proofs || gneed_[c] != 0; };
+    // A pending face gets entries when it is wide or its one cell is needed.
+    const auto has_entries = [&](uint32_t m) { return !proofs || mhome_[m] == kWideHome || gneed_[mhome_[m]] != 0; };
+    std::fill(gstart_.begin(), gstart_.end(), 0u);
+    const auto count = [&](const FBox& b) {
+      if (narrow(b)) {
+        const std::size_t c = home_cell(b);
+        if (needed(c)) std::atomic_ref<uint32_t>(gstart_[c + 1]).fetch_add(1, std::memory_order_relaxed);
+        return;
+      }
+      for_cells(b, [&](std::size_t c, const uint32_t*) {
+        if (needed(c)) std::atomic_ref<uint32_t>(gstart_[c + 1]).fetch_add(1, std::memory_order_relaxed);
+      });
+    };
+    const auto put = [&](const FBox& b, uint32_t ref) {
+      uint32_t first[3];
+      for (int k = 0; k < 3; ++k) first[k] = cell_of(b.lo[k], k);
+      if (narrow(b)) {
+        const std::size_t c = cell_index(first[0], first[1], first[2]);
+        if (!needed(c)) return;
+        GEntry e;
+        e.ref = ref;
+        for (int k = 0; k < 3; ++k) e.lo[k] = quantise(b.lo[k], k, first[k], false), e.hi[k] = quantise(b.hi[k], k, first[k], true);
+        gitems_[std::atomic_ref<uint32_t>(gcursor_[c]).fetch_add(1, std::memory_order_relaxed)] = e;
+        return;
+      }
+      ref |= kWide;
+      for_cells(b, [&](std::size_t c, const uint32_t* at) {
+        if (!needed(c)) return;
+        GEntry e;
+        e.ref = ref;
+        for (int k = 0; k < 3; ++k) {
+          e.lo[k] = quantise(b.lo[k], k, at[k], false);
+          e.hi[k] = quantise(b.hi[k], k, at[k], true);
+          if (first[k] < at[k]) e.ref |= kBelow << k;
+        }
+        gitems_[std::atomic_ref<uint32_t>(gcursor_[c]).fetch_add(1, std::memory_order_relaxed)] = e;
+      });
+    };
+    // With proofs, only the live faces whose one cell is needed (or that are wide).
+    std::span<const uint32_t> with_entries = live_;
+    if (proofs && any_needed) {
+      parallel_filter(
+          nlive, [&](std::size_t i) { return ghome_[live_[i]] == kWideHome || gneed_[ghome_[live_[i]]] != 0; },
+          [&](std::size_t i) { return live_[i]; }, gsel_);
+      with_entries = gsel_;
+    }
+    if (any_needed) {
+      parallel_blocks(with_entries.size(), kGrain, [&](std::size_t lo, std::size_t hi) {
+        for (std::size_t i = lo; i < hi; ++i) count(box[with_entries[i]]);
+      });
+      pending([&](uint32_t, uint32_t m) {
+        if (has_entries(m)) count(mf_[m].box);
+      });
+    }
     for (std::size_t c = 1; c <= cells; ++c) gstart_[c] += gstart_[c - 1];
     gitems_.resize(gstart_[cells]);
     std::copy(gstart_.begin(), gstart_.end() - 1, gcursor_.begin());
-    parallel_blocks(nf_, kGrain, [&](std::size_t lo, std::size_t hi) {
-      for (std::size_t f = lo; f < hi; ++f)
-        if (!fdead_[f]) put(box[f], static_cast<uint32_t>(f));
-    });
+    if (any_needed)
+      parallel_blocks(with_entries.size(), kGrain, [&](std::size_t lo, std::size_t hi) {
+        for (std::size_t i = lo; i < hi; ++i) put(box[with_entries[i]], with_entries[i]);
+      });
     // The order inside a cell varies with scheduling; every use of a cell is order-free.
-    pending([&](uint32_t i, uint32_t m) {
-      mf_[m].job = i;
-      put(mf_[m].box, kPending | m);
+    if (any_needed)
+      pending([&](uint32_t i, uint32_t m) {
+        if (!has_entries(m)) return;
+        mf_[m].job = i;
+        put(mf_[m].box, kPending | m);
+      });
+  }
+  /// Two cell keys joined (sheet << 6 | facing bits): the common sheet or kNoSheet, the facing
+  /// bits both have. Commutative and associative, so the keys do not depend on the order.
+  static uint32_t join_keys(uint32_t a, uint32_t b) noexcept {
+    if (a == kEmptyCell) return b;
+    const uint32_t facing = a & b & 63u;
+    return ((a >> 6) == (b >> 6) ? a & ~63u : kNoSheet << 6) | facing;
+  }
+  [[nodiscard]] FBox moved_box(const Job& j) const noexcept {
+    FBox all = kEmptyBox;
+    for (uint32_t i = 0; i < j.moved; ++i) grow(all, mf_[j.moved_offset + i].box);
+    return all;
+  }
+  /// The one-sheet proof that collapse j makes no self-intersection, in place of testing its
+  /// moved faces against the grid. It holds when every cell that a query of j.reach scans
+  /// (so every face, live or pending, whose box meets the reach) belongs to j's sheet and faces
+  /// the way the survivor's new star does along the axis its certificate projects on. Then,
+  /// with the round's better-ranked collapses applied, the sheet is still closed and embedded
+  /// and every face of it that meets the reach faces that way; two crossings of one line in the
+  /// reach would face the same way, which a closed embedded surface cannot do (they alternate),
+  /// so the surface inside the reach projects one to one. The faces around the ends project onto
+  /// a polygon that the new star tiles exactly (it embeds: one orientation, winding one), and any
+  /// other face meeting the new star away from its link would meet the old faces at the same
+  /// point in the interior of their polygon, which the embedded surface rules out; on the link,
+  /// the contacts are those the old faces had (shared vertices and edges). Collapses proved so
+  /// and collapses tested against the better-ranked ones of their round compose, taken in rank
+  /// order; the verdict is the one the grid test would give.
+  [[nodiscard]] bool one_sheet(const Job& j) const {
+    if (!j.sv_star || fkey_.empty()) return false;
+    const uint32_t sheet = fkey_[face_of(j.e0)] >> 6;
+    if (sheet >= kNoSheet) return false;
+    const uint32_t want = (j.sv_cert & kCertPositive ? 1u : 8u) << (j.sv_cert & 3);
+    return for_query_cells(j.reach, [&](std::size_t c, const uint32_t*) {
+      const uint32_t key = gcell_[c];
+      return key == kEmptyCell || ((key >> 6) == sheet && (key & want) != 0);
     });
   }
   /// The cell coordinate of v on axis k: monotone in v (float rounding is), clamped.
@@ -761,35 +923,45 @@ class Simplifier {
   /// f(ref) once for every entry whose (quantised) box meets box b: a narrow entry in its one
   /// cell (from a cell before b's on each axis), a wide one in the cell holding the low corner
   /// of the two boxes' intersection; stops when f returns false.
+  /// f(cell, at) for the cells a query of box b scans (from a cell before b's on each axis, for
+  /// the narrow entries); stops when f returns false, and then returns false.
   template <class F>
-  bool query(const FBox& b, F&& f) const {
-    uint32_t from[3], lo[3], hi[3];
-    for (int k = 0; k < 3; ++k)
-      from[k] = cell_of(b.lo[k] - gmargin_, k), lo[k] = cell_of(b.lo[k], k), hi[k] = cell_of(b.hi[k], k);
+  bool for_query_cells(const FBox& b, F&& f) const {
+    uint32_t from[3], hi[3];
+    for (int k = 0; k < 3; ++k) from[k] = cell_of(b.lo[k] - gmargin_, k), hi[k] = cell_of(b.hi[k], k);
     for (uint32_t k = from[2]; k <= hi[2]; ++k)
       for (uint32_t j = from[1]; j <= hi[1]; ++j)
         for (uint32_t i = from[0]; i <= hi[0]; ++i) {
           const uint32_t at[3] = {i, j, k};
-          uint16_t qlo[3], qhi[3];
-          for (int a = 0; a < 3; ++a) qlo[a] = quantise(b.lo[a], a, at[a], false), qhi[a] = quantise(b.hi[a], a, at[a], true);
-          // A wide entry starting in an earlier cell on an axis is reported only in b's first
-          // cell on that axis (cell_of is monotone: the intersection starts there), and none in
-          // the cells before b's.
-          const uint32_t later = (i != lo[0] ? kBelow : 0u) | (j != lo[1] ? kBelow << 1 : 0u) |
-                                 (k != lo[2] ? kBelow << 2 : 0u) | (i < lo[0] || j < lo[1] || k < lo[2] ? kWide : 0u);
-          const std::size_t c = cell_index(i, j, k);
-          for (uint32_t t = gstart_[c]; t < gstart_[c + 1]; ++t) {
-            const GEntry& e = gitems_[t];
-            // Branch-free: most entries miss.
-            const bool hit = static_cast<bool>(
-                static_cast<int>(e.lo[0] <= qhi[0]) & static_cast<int>(qlo[0] <= e.hi[0]) &
-                static_cast<int>(e.lo[1] <= qhi[1]) & static_cast<int>(qlo[1] <= e.hi[1]) &
-                static_cast<int>(e.lo[2] <= qhi[2]) & static_cast<int>(qlo[2] <= e.hi[2]) &
-                static_cast<int>((e.ref & later) == 0));
-            if (hit && !f(e.ref)) return false;
-          }
+          if (!f(cell_index(i, j, k), static_cast<const uint32_t*>(at))) return false;
         }
     return true;
+  }
+  template <class F>
+  bool query(const FBox& b, F&& f) const {
+    uint32_t lo[3];
+    for (int k = 0; k < 3; ++k) lo[k] = cell_of(b.lo[k], k);
+    return for_query_cells(b, [&](std::size_t c, const uint32_t* at) {
+      const uint32_t i = at[0], j = at[1], k = at[2];
+      uint16_t qlo[3], qhi[3];
+      for (int a = 0; a < 3; ++a) qlo[a] = quantise(b.lo[a], a, at[a], false), qhi[a] = quantise(b.hi[a], a, at[a], true);
+      // A wide entry starting in an earlier cell on an axis is reported only in b's first
+      // cell on that axis (cell_of is monotone: the intersection starts there), and none in
+      // the cells before b's.
+      const uint32_t later = (i != lo[0] ? kBelow : 0u) | (j != lo[1] ? kBelow << 1 : 0u) |
+                             (k != lo[2] ? kBelow << 2 : 0u) | (i < lo[0] || j < lo[1] || k < lo[2] ? kWide : 0u);
+      for (uint32_t t = gstart_[c]; t < gstart_[c + 1]; ++t) {
+        const GEntry& e = gitems_[t];
+        // Branch-free: most entries miss.
+        const bool hit = static_cast<bool>(
+            static_cast<int>(e.lo[0] <= qhi[0]) & static_cast<int>(qlo[0] <= e.hi[0]) &
+            static_cast<int>(e.lo[1] <= qhi[1]) & static_cast<int>(qlo[1] <= e.hi[1]) &
+            static_cast<int>(e.lo[2] <= qhi[2]) & static_cast<int>(qlo[2] <= e.hi[2]) &
+            static_cast<int>((e.ref & later) == 0));
+        if (hit && !f(e.ref)) return false;
+      }
+      return true;
+    });
   }
 
   // ---- stars ----
@@ -918,6 +1090,7 @@ class Simplifier {
           nf.t[i] = i == k ? p : pos(tri_[cc]);
         }
         nf.box = box_of(nf.t, 3);
+        nf.facing = fkey_.empty() ? 0 : facing(nf.t[0], nf.t[1], nf.t[2]);
       }
       return Verdict::ok;
     };
@@ -943,6 +1116,13 @@ class Simplifier {
         }
       j.sv_star = st.embeds();
       if (j.sv_star) j.sv_cert = static_cast<uint8_t>(kCertValid | (st.sigma > 0 ? kCertPositive : 0) | st.drop);
+      if (j.sv_star && !fkey_.empty()) {
+        // Every vertex of the faces around the two ends, before and after.
+        s.pts.assign({pos(r), pos(sv), p});
+        for (const auto* nbrs : {&s.nr, &s.ns})
+          for (uint32_t x : *nbrs) s.pts.push_back(pos(x));
+        j.reach = box_of(s.pts.data(), static_cast<int>(s.pts.size()));
+      }
     }
     if (!j.sv_star) {
       for (uint32_t i = 0; i < n; ++i)
@@ -1254,6 +1434,8 @@ class Simplifier {
     const NewFace* mine = mf_.data() + j.moved_offset;
     if (!gbox_.empty())
       for (uint32_t k = 0; k < j.moved; ++k) gbox_[mine[k].id] = mine[k].box;
+    if (!fkey_.empty())
+      for (uint32_t k = 0; k < j.moved; ++k) fkey_[mine[k].id] = (fkey_[mine[k].id] & ~63u) | mine[k].facing;
     // Star certificates: the survivor's new star was tested; a neighbour's stays valid only if
     // every collapse that changed its star kept it (others clear it; clearing is order-free).
     cert_[sv] = j.sv_cert;
@@ -1275,26 +1457,9 @@ class Simplifier {
   /// The candidates (cost key, vertex) within the bound, in vertex order, collected in parallel.
   using Ranked = std::vector<std::pair<uint32_t, uint32_t>, HugePageNoInitAllocator<std::pair<uint32_t, uint32_t>>>;
   void collect_candidates(float bound, Ranked& order) const {
-    const std::size_t blocks = std::clamp<std::size_t>(nv_ / 16384, 1, 256);
-    const std::size_t block = (nv_ + blocks - 1) / blocks;
-    std::vector<std::size_t> start(blocks + 1, 0);
-    const auto in = [&](std::size_t v) { return ccost_[v] < kInfF && ccost_[v] <= bound; };
-    parallel_blocks(blocks, 1, [&](std::size_t b0, std::size_t b1) {
-      for (std::size_t b = b0; b < b1; ++b) {
-        std::size_t n = 0;
-        for (std::size_t v = b * block; v < std::min(nv_, (b + 1) * block); ++v) n += in(v) ? 1 : 0;
-        start[b + 1] = n;
-      }
-    });
-    for (std::size_t b = 0; b < blocks; ++b) start[b + 1] += start[b];
-    order.resize(start[blocks]);
-    parallel_blocks(blocks, 1, [&](std::size_t b0, std::size_t b1) {
-      for (std::size_t b = b0; b < b1; ++b) {
-        std::size_t at = start[b];
-        for (std::size_t v = b * block; v < std::min(nv_, (b + 1) * block); ++v)
-          if (in(v)) order[at++] = {float_key(ccost_[v]), static_cast<uint32_t>(v)};
-      }
-    });
+    parallel_filter(
+        nv_, [&](std::size_t v) { return ccost_[v] < kInfF && ccost_[v] <= bound; },
+        [&](std::size_t v) { return std::pair<uint32_t, uint32_t>{float_key(ccost_[v]), static_cast<uint32_t>(v)}; }, order);
   }
 
   void loop() {
@@ -1392,10 +1557,16 @@ class Simplifier {
         build_grid(jobs, vorder);
         time_grid_ += seconds_since(t);
         t = Clock::now();
+        std::atomic<std::size_t> proved{0};
         for_jobs(16, [&](uint32_t i) {
-          if (jobs[i].verdict == Verdict::ok && !self_intersection_free(jobs[i], i, scratch.local()))
-            jobs[i].verdict = Verdict::self_intersection;
+          if (jobs[i].verdict != Verdict::ok) return;
+          if (jobs[i].proved) {
+            proved.fetch_add(1, std::memory_order_relaxed);
+            return;
+          }
+          if (!self_intersection_free(jobs[i], i, scratch.local())) jobs[i].verdict = Verdict::self_intersection;
         });
+        stats_.one_sheet_proofs += proved.load();
         time_si_ += seconds_since(t);
       }
 
@@ -1537,6 +1708,12 @@ class Simplifier {
   Big<uint32_t> gstart_, gcursor_;
   Big<GEntry> gitems_;
   Big<FBox> gbox_;
+  Big<uint32_t> gcell_;   // per cell, for the one-sheet proof (see build_grid)
+  Big<uint8_t> gneed_;    // per cell: scanned by a query of an unproved collapse
+  Big<uint32_t> ghome_;   // per live face: the cell of its one entry, or kWideHome
+  std::vector<uint32_t> live_, gsel_;  // the live faces; those with entries (with proofs)
+  Big<uint32_t> mhome_;   // per moved face of the round: the cell of its one entry, or kWideHome
+  State<uint32_t> fkey_;  // per face: sheet << 6 | facing (see find_sheets); empty: no proofs
 };
 
 }  // namespace

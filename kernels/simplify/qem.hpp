@@ -57,7 +57,13 @@
 // orientation, winding number one) are proper and skipped. The grid also holds every checked
 // collapse's moved faces as pending entries, and each collapse is also tested against the
 // pending faces of the better-ranked collapses of its round (applied or not), so collapses
-// applied together never intersect each other either. Refused vertices try
+// applied together never intersect each other either. Most collapses skip those tests: the
+// one-sheet proof (qem.cpp, one_sheet) shows from per-cell keys of the same grid (the sheet of
+// every face with an entry there, and which way they all face along each axis) that the
+// surface around the collapse is a single sheet of a closed embedded component over the axis
+// its new star projects on, which the new star cannot cross; the verdict is the one the tests
+// would give (a component with a border, a defect or a self-intersection of its own, checked
+// once at setup, is never proved so). Refused vertices try
 // their next-cheapest edge (up to three) until their neighbourhood changes.
 //
 // Mine coordinates: quadrics and costs work relative to the bounding-box centre in double; the
@@ -94,6 +100,9 @@ struct QemParams {
   double constraint_weight = 10.0;
   /// Test moved faces exactly against nearby faces (off: faster, no guarantee).
   bool check_self_intersections = true;
+  /// Spare collapses the grid test where the one-sheet proof holds (see qem.cpp); the verdicts,
+  /// and so the output, are the same bits either way (off: for tests and measurements).
+  bool one_sheet_proof = true;
   std::size_t max_rounds = 10000;
   /// When set and raised, the kernel stops at the next round and reports cancelled = true.
   const std::atomic<bool>* cancel = nullptr;
@@ -108,6 +117,7 @@ struct QemStats {
   std::size_t refused_link = 0, refused_flip = 0, refused_quality = 0, refused_self_intersection = 0;
   std::size_t refused_error = 0;        ///< vertices whose cheapest collapse exceeds max_error at the end
   std::size_t rounds = 0;
+  std::size_t one_sheet_proofs = 0;     ///< collapses proved free of self-intersections without the grid test
   double max_error = 0;                 ///< largest sqrt(E) of the collapses kept, model units
   bool cancelled = false;
   double seconds_setup = 0, seconds_rounds = 0, seconds_output = 0;
