@@ -215,14 +215,15 @@ struct Job {
   bool proved = false;        // free of self-intersections by the one-sheet proof (see one_sheet)
 };
 
-// A face as it will be after a collapse.
+// A face as it will be after a collapse (48 bytes: the round's buffer of them is tens of
+// megabytes). Its corners are where they are now, but the survivor's, which is at the job's p
+// (points_of).
 struct NewFace {
   uint32_t id;
   uint32_t job;  // the job moving it (set when the round's grid is built)
-  uint8_t facing;  // see facing()
   uint32_t v[3];
-  Vec3d t[3];
   FBox box;
+  uint8_t facing;  // see facing()
 };
 
 // A grid entry, 16 bytes (queries scan some 200 per collapse, so their size is the scan's
@@ -1066,6 +1067,7 @@ class Simplifier {
     if (f1 != kNone) q_old = std::min(q_old, q_of(f1));
     NewFace* out = mf_.data() + j.moved_offset;
     uint32_t n = 0;
+    Vec3d normal_sum{0, 0, 0};
     const auto visit = [&](uint32_t x, const std::vector<uint32_t>& corners) -> Verdict {
       for (uint32_t c : corners) {
         const uint32_t f = face_of(c);
@@ -1084,13 +1086,15 @@ class Simplifier {
         NewFace& nf = out[n++];
         nf.id = f;
         const uint32_t k = c % 3;
+        Vec3d t[3];
         for (uint32_t i = 0; i < 3; ++i) {
           const uint32_t cc = 3 * f + i;
           nf.v[i] = i == k ? sv : tri_[cc];
-          nf.t[i] = i == k ? p : pos(tri_[cc]);
+          t[i] = i == k ? p : pos(tri_[cc]);
         }
-        nf.box = box_of(nf.t, 3);
-        nf.facing = fkey_.empty() ? 0 : facing(nf.t[0], nf.t[1], nf.t[2]);
+        nf.box = box_of(t, 3);
+        nf.facing = params_.check_self_intersections ? facing(t[0], t[1], t[2]) : 0;
+        normal_sum += n_new;
       }
       return Verdict::ok;
     };
@@ -1106,9 +1110,7 @@ class Simplifier {
     j.sv_star = false;
     if (!((vflag_[r] | vflag_[sv]) & (kBorder | kFrozen))) {
       const auto at = [&](uint32_t x) { return x == r || x == sv ? p : pos(x); };
-      Vec3d sum{0, 0, 0};
-      for (uint32_t i = 0; i < n; ++i) sum += cross(out[i].t[1] - out[i].t[0], out[i].t[2] - out[i].t[0]);
-      StarTest st(p, sum);
+      StarTest st(p, normal_sum);
       for (const auto* corners : {&s.cr, &s.cs})
         for (uint32_t c : *corners) {
           const uint32_t f = face_of(c);
@@ -1127,8 +1129,12 @@ class Simplifier {
     if (!j.sv_star) {
       for (uint32_t i = 0; i < n; ++i)
         for (uint32_t k = i + 1; k < n; ++k)
-          if (overlap(out[i].box, out[k].box) && faces_intersect_improperly(out[i].t, out[i].v, out[k].t, out[k].v))
-            return Verdict::self_intersection;
+          if (overlap(out[i].box, out[k].box)) {
+            Vec3d ti[3], tk[3];
+            points_of(out[i], j, ti);
+            points_of(out[k], j, tk);
+            if (faces_intersect_improperly(ti, out[i].v, tk, out[k].v)) return Verdict::self_intersection;
+          }
     }
     return Verdict::ok;
   }
@@ -1163,14 +1169,18 @@ class Simplifier {
   /// new one with the same ends; with every face positive the angles swept before and after are
   /// equal modulo 2 pi and both below 2 pi, so the link still winds once.)
   bool keeps(uint32_t x, uint8_t cert, const Job& j) const {
-    const int drop = cert & 3, sigma = (cert & kCertPositive) ? 1 : -1;
+    const uint32_t want = ((cert & kCertPositive) ? 1u : 8u) << (cert & 3);
     const NewFace* mine = mf_.data() + j.moved_offset;
     for (uint32_t i = 0; i < j.moved; ++i) {
       const NewFace& f = mine[i];
       if (f.v[0] != x && f.v[1] != x && f.v[2] != x) continue;
-      if (orient_projected(f.t[0], f.t[1], f.t[2], drop) != sigma) return false;
+      if (!(f.facing & want)) return false;
     }
     return true;
+  }
+  /// The corners of a face as collapse j would leave it.
+  void points_of(const NewFace& f, const Job& j, Vec3d t[3]) const noexcept {
+    for (int k = 0; k < 3; ++k) t[k] = f.v[k] == j.plan.survivor ? j.plan.p : pos(f.v[k]);
   }
 
   /// Whether the star of vertex x (not a survivor) embeds after collapse j and, when `other`
@@ -1221,7 +1231,9 @@ class Simplifier {
     const NewFace* mine = mf_.data() + j.moved_offset;
     for (uint32_t i = 0; i < j.moved; ++i)
       if (mine[i].v[0] == x || mine[i].v[1] == x || mine[i].v[2] == x) {
-        if (run(cross(mine[i].t[1] - mine[i].t[0], mine[i].t[2] - mine[i].t[0]))) return true;
+        Vec3d t[3];
+        points_of(mine[i], j, t);
+        if (run(cross(t[1] - t[0], t[2] - t[0]))) return true;
         break;
       }
     Vec3d sum{0, 0, 0};
@@ -1292,7 +1304,11 @@ class Simplifier {
           bool proper = false;
           for (uint32_t v : o.v)
             if ((v == f.v[0] || v == f.v[1] || v == f.v[2]) && certify(v, j, &jobs_[b], b, s)) proper = true;
-          if (!proper && faces_intersect_improperly(f.t, f.v, o.t, o.v)) return false;
+          if (proper) continue;
+          Vec3d ft[3], ot[3];
+          points_of(f, j, ft);
+          points_of(o, jobs_[b], ot);
+          if (faces_intersect_improperly(ft, f.v, ot, o.v)) return false;
         }
         return true;
       }
@@ -1325,7 +1341,9 @@ class Simplifier {
           for (int k = 0; k < 3; ++k) gt[k] = pos(gv[k]);
           have = true;
         }
-        if (faces_intersect_improperly(f.t, f.v, gt, gv)) return false;
+        Vec3d ft[3];
+        points_of(f, j, ft);
+        if (faces_intersect_improperly(ft, f.v, gt, gv)) return false;
       }
       return true;
     });
