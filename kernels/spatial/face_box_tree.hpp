@@ -28,9 +28,12 @@ struct FloatBox {
   float lo[3], hi[3];
 };
 
+// Branch-free: the pair loops of the self-intersection check test some 20 boxes per face, and
+// about half miss, so a short-circuit test mispredicts (it was a third of the check's time).
 inline bool boxes_overlap(const FloatBox& a, const FloatBox& b) {
-  return !(a.hi[0] < b.lo[0] || b.hi[0] < a.lo[0] || a.hi[1] < b.lo[1] || b.hi[1] < a.lo[1] || a.hi[2] < b.lo[2] ||
-           b.hi[2] < a.lo[2]);
+  return static_cast<bool>(static_cast<int>(a.hi[0] >= b.lo[0]) & static_cast<int>(b.hi[0] >= a.lo[0]) &
+                           static_cast<int>(a.hi[1] >= b.lo[1]) & static_cast<int>(b.hi[1] >= a.lo[1]) &
+                           static_cast<int>(a.hi[2] >= b.lo[2]) & static_cast<int>(b.hi[2] >= a.lo[2]));
 }
 
 /// The faces (`faces`, or every face of the mesh when it is empty) in Morton order of their box
