@@ -126,6 +126,20 @@ std::vector<std::pair<uint32_t, uint32_t>> join(std::vector<std::vector<std::pai
 
 constexpr std::size_t kBlock = 512;
 
+// A tree position's face corners, with bit i of `certified` set when corner i's fan is: the
+// pair loop reads these in tree order (a third of the box-overlapping pairs, some 7 million at
+// 1M faces, are dropped here through a certified shared corner), where the faces' own corners
+// would be a look-up through the order into the index buffer for each of the two faces.
+struct Corners {
+  uint32_t v[3];
+  uint32_t certified;
+};
+bool share_certified(const Corners& a, const Corners& b) noexcept {
+  for (int i = 0; i < 3; ++i)
+    if (((a.certified >> i) & 1u) && (a.v[i] == b.v[0] || a.v[i] == b.v[1] || a.v[i] == b.v[2])) return true;
+  return false;
+}
+
 }  // namespace
 
 std::vector<std::pair<uint32_t, uint32_t>> self_intersections(const MeshView& mesh,
@@ -134,6 +148,18 @@ std::vector<std::pair<uint32_t, uint32_t>> self_intersections(const MeshView& me
   const FaceBoxTree tree(mesh);
   const std::vector<uint8_t> certified = certified_fans(mesh, options.vertex_corners);
   const PairTest test{mesh, options.skip_face, certified};
+  std::vector<Corners, HugePageNoInitAllocator<Corners>> corners(tree.size());  // written whole next
+  parallel_blocks(tree.size(), 8192, [&](std::size_t lo, std::size_t hi) {
+    for (std::size_t p = lo; p < hi; ++p) {
+      const uint32_t f = tree.face(p);
+      Corners& c = corners[p];
+      c.certified = 0;
+      for (int k = 0; k < 3; ++k) {
+        c.v[k] = mesh.tri[3 * std::size_t{f} + static_cast<std::size_t>(k)];
+        c.certified |= static_cast<uint32_t>(certified[c.v[k]]) << k;
+      }
+    }
+  });
   // Each leaf queries the leaves from its own on, so every overlapping pair of faces is met
   // once; one query per leaf instead of per face opens far fewer nodes.
   const std::size_t n = tree.leaves(), nblocks = (n + kBlock - 1) / kBlock;
@@ -147,6 +173,7 @@ std::vector<std::pair<uint32_t, uint32_t>> self_intersections(const MeshView& me
         tree.for_each_leaf_overlap(own, l, [&](std::size_t other) {
           auto decide = [&](std::size_t p, std::size_t q) {
             if (!boxes_overlap(tree.box(p), tree.box(q))) return;
+            if (share_certified(corners[p], corners[q])) return;
             const uint32_t f = tree.face(p), g = tree.face(q);
             if (test(f, g) && out.size() < options.max_pairs) out.emplace_back(std::min(f, g), std::max(f, g));
           };
