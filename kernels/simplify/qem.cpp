@@ -1598,7 +1598,6 @@ class Simplifier {
         if (j.verdict == Verdict::ok && removed >= goal) j.verdict = Verdict::deferred;
         switch (j.verdict) {
           case Verdict::ok:
-            j.offset = offset;
             offset += j.renamed;
             removed += j.e1 != kNone ? 2 : 1;
             continue;
@@ -1622,16 +1621,17 @@ class Simplifier {
         add_skip(j.u, j.w);
         compute_candidate(j.u);
       }
-      // The kept jobs, renumbered; vorder keeps its vertex order.
-      {
-        std::vector<uint32_t> renumber(jobs.size(), kNone);
-        uint32_t kept = 0;
-        for (std::size_t i = 0; i < jobs.size(); ++i)
-          if (jobs[i].verdict == Verdict::ok) renumber[i] = kept++;
-        std::erase_if(vorder, [&](uint32_t i) { return renumber[i] == kNone; });
-        for (uint32_t& i : vorder) i = renumber[i];
-      }
-      std::erase_if(jobs, [](const Job& j) { return j.verdict != Verdict::ok; });
+      // The kept jobs, copied out in vertex order (nothing from here on depends on the rank
+      // order), so that the passes below read them in sequence.
+      kept_.clear();
+      for (uint32_t i : vorder)
+        if (jobs[i].verdict == Verdict::ok) {
+          kept_.push_back(jobs[i]);
+          kept_.back().offset = kept_.size() == 1 ? 0 : kept_[kept_.size() - 2].offset + kept_[kept_.size() - 2].renamed;
+        }
+      jobs.swap(kept_);
+      vorder.resize(jobs.size());
+      for (std::size_t i = 0; i < jobs.size(); ++i) vorder[i] = static_cast<uint32_t>(i);
       renamed_.resize(offset);
       for_jobs(64, [&](uint32_t i) {
         apply(jobs[i]);
@@ -1713,7 +1713,8 @@ class Simplifier {
   // The round's moved faces (60 MB in the first round at 1M faces): each slot is written by
   // check_local before anything reads it, so it is neither zeroed nor on 4 KiB pages.
   std::vector<NewFace, HugePageNoInitAllocator<NewFace>> mf_;
-  std::vector<Job> jobs_;  // the round's picked collapses, in rank order
+  std::vector<Job> jobs_;  // the round's picked collapses, in rank order (the kept ones in vertex order when applied)
+  std::vector<Job> kept_;
   std::vector<uint32_t> sort_tmp_;
   // The face grid.
   float glo_[3] = {0, 0, 0}, gtop_[3] = {0, 0, 0}, ginv_ = 1, gmargin_ = 1;
