@@ -213,6 +213,7 @@ struct Job {
   uint32_t moved_offset = 0;  // where they are in the round's face buffer
   FBox reach{};               // a box holding every face the collapse removes, moves or keeps around its ends
   bool proved = false;        // free of self-intersections by the one-sheet proof (see one_sheet)
+  uint32_t rank = 0;          // its place in the round's pick order
 };
 
 // A face as it will be after a collapse (48 bytes: the round's buffer of them is tens of
@@ -1244,10 +1245,10 @@ class Simplifier {
     return run(sum);
   }
 
-  /// Phase 3: the moved faces of job `self` against every face near them (as it is, or as a
+  /// Phase 3: the moved faces of job j against every face near them (as it is, or as a
   /// better-ranked collapse of this round would move it). Exact; pairs sharing a vertex whose
   /// new star embeds are proper and skipped.
-  bool self_intersection_free(const Job& j, uint32_t self, Scratch& s) const {
+  bool self_intersection_free(const Job& j, Scratch& s) const {
     if (j.moved == 0) return true;
     s.cert.clear();
     const uint32_t r = j.plan.removed, sv = j.plan.survivor;
@@ -1297,7 +1298,7 @@ class Simplifier {
         // A face as another collapse of this round would move it: only better-ranked ones count.
         const NewFace& o = mf_[ref & kRefIndex];
         const uint32_t b = o.job;
-        if (b >= self) return true;
+        if (jobs_[b].rank >= j.rank) return true;
         for (uint32_t i = 0; i < j.moved; ++i) {
           if (!overlap(fbox[i], o.box)) continue;
           const NewFace& f = mine[i];
@@ -1548,10 +1549,19 @@ class Simplifier {
       if (jobs.empty()) break;
 
       // Check in parallel against the mesh as it is: plans, local rules, self-intersections.
-      // The parallel passes visit the jobs in vertex order (nearby in memory); every decision
-      // uses the rank order.
+      // The jobs are put in vertex order (nearby in memory, read in sequence by the parallel
+      // passes), each keeping its rank; every decision uses the rank order.
       t = Clock::now();
       by_vertex(jobs, vorder);
+      kept_.resize(jobs.size());
+      byrank_.resize(jobs.size());
+      for (std::size_t k = 0; k < vorder.size(); ++k) {
+        kept_[k] = jobs[vorder[k]];
+        kept_[k].rank = vorder[k];
+        byrank_[vorder[k]] = static_cast<uint32_t>(k);
+      }
+      jobs.swap(kept_);
+      for (std::size_t k = 0; k < vorder.size(); ++k) vorder[k] = static_cast<uint32_t>(k);
       const auto for_jobs = [&](std::size_t grain, auto&& f) {
         parallel_blocks(vorder.size(), grain, [&](std::size_t lo, std::size_t hi) {
           for (std::size_t k = lo; k < hi; ++k) f(vorder[k]);
@@ -1582,7 +1592,7 @@ class Simplifier {
             proved.fetch_add(1, std::memory_order_relaxed);
             return;
           }
-          if (!self_intersection_free(jobs[i], i, scratch.local())) jobs[i].verdict = Verdict::self_intersection;
+          if (!self_intersection_free(jobs[i], scratch.local())) jobs[i].verdict = Verdict::self_intersection;
         });
         stats_.one_sheet_proofs += proved.load();
         time_si_ += seconds_since(t);
@@ -1592,7 +1602,8 @@ class Simplifier {
       t = Clock::now();
       uint32_t offset = 0;
       std::size_t removed = 0;
-      for (Job& j : jobs) {
+      for (const uint32_t at : byrank_) {
+        Job& j = jobs[at];
         // Every check of a job reads only the mesh and the moves of better-ranked jobs, so the
         // valid jobs past the goal can be left out (they are picked again, unrefused, if needed).
         if (j.verdict == Verdict::ok && removed >= goal) j.verdict = Verdict::deferred;
@@ -1713,8 +1724,9 @@ class Simplifier {
   // The round's moved faces (60 MB in the first round at 1M faces): each slot is written by
   // check_local before anything reads it, so it is neither zeroed nor on 4 KiB pages.
   std::vector<NewFace, HugePageNoInitAllocator<NewFace>> mf_;
-  std::vector<Job> jobs_;  // the round's picked collapses, in rank order (the kept ones in vertex order when applied)
+  std::vector<Job> jobs_;  // the round's picked collapses (in rank order when picked, then in vertex order)
   std::vector<Job> kept_;
+  std::vector<uint32_t> byrank_;  // the jobs' places in vertex order, in rank order
   std::vector<uint32_t> sort_tmp_;
   // The face grid.
   float glo_[3] = {0, 0, 0}, gtop_[3] = {0, 0, 0}, ginv_ = 1, gmargin_ = 1;
