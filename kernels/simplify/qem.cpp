@@ -1468,10 +1468,10 @@ class Simplifier {
 
   // ---- rounds ----
   /// Job indices sorted by the holder vertex (each vertex holds at most one job).
-  void by_vertex(const std::vector<Job>& jobs, std::vector<uint32_t>& out) {
-    out.resize(jobs.size());
-    for (std::size_t i = 0; i < jobs.size(); ++i) out[i] = static_cast<uint32_t>(i);
-    stable_radix_sort(out, sort_tmp_, [&](uint32_t i) { return uint64_t{jobs[i].u}; }, radix_key_bits(nv_));
+  void by_vertex(const std::vector<std::pair<uint32_t, uint32_t>>& picked, std::vector<uint32_t>& out) {
+    out.resize(picked.size());
+    for (std::size_t i = 0; i < picked.size(); ++i) out[i] = static_cast<uint32_t>(i);
+    stable_radix_sort(out, sort_tmp_, [&](uint32_t i) { return uint64_t{picked[i].first}; }, radix_key_bits(nv_));
   }
   /// The candidates (cost key, vertex) within the bound, in vertex order, collected in parallel.
   using Ranked = std::vector<std::pair<uint32_t, uint32_t>, HugePageNoInitAllocator<std::pair<uint32_t, uint32_t>>>;
@@ -1519,7 +1519,7 @@ class Simplifier {
       // picks are refused, and the valid ones past the goal are only deferred (see below), so
       // the last faces do not take a round each.
       const std::size_t pick_goal = goal + std::max<std::size_t>(goal, 1024);
-      jobs.clear();
+      picked_.clear();
       std::size_t removing = 0;
       for (const auto& [key, u] : order) {
         if (removing >= pick_goal) break;
@@ -1539,29 +1539,26 @@ class Simplifier {
         touch_[u] = touch_[w] = round;
         for_edges(u, stamp);
         for_edges(w, stamp);
-        Job job;
-        job.u = u;
-        job.w = w;
-        jobs.push_back(job);
+        picked_.emplace_back(u, w);
         removing += o == kNone ? 1 : 2;
       }
       time_select_ += seconds_since(t);
-      if (jobs.empty()) break;
+      if (picked_.empty()) break;
 
       // Check in parallel against the mesh as it is: plans, local rules, self-intersections.
       // The jobs are put in vertex order (nearby in memory, read in sequence by the parallel
       // passes), each keeping its rank; every decision uses the rank order.
       t = Clock::now();
-      by_vertex(jobs, vorder);
-      kept_.resize(jobs.size());
-      byrank_.resize(jobs.size());
+      by_vertex(picked_, vorder);
+      jobs.assign(picked_.size(), Job{});
+      byrank_.resize(picked_.size());
       for (std::size_t k = 0; k < vorder.size(); ++k) {
-        kept_[k] = jobs[vorder[k]];
-        kept_[k].rank = vorder[k];
+        Job& j = jobs[k];
+        std::tie(j.u, j.w) = picked_[vorder[k]];
+        j.rank = vorder[k];
         byrank_[vorder[k]] = static_cast<uint32_t>(k);
+        vorder[k] = static_cast<uint32_t>(k);
       }
-      jobs.swap(kept_);
-      for (std::size_t k = 0; k < vorder.size(); ++k) vorder[k] = static_cast<uint32_t>(k);
       const auto for_jobs = [&](std::size_t grain, auto&& f) {
         parallel_blocks(vorder.size(), grain, [&](std::size_t lo, std::size_t hi) {
           for (std::size_t k = lo; k < hi; ++k) f(vorder[k]);
@@ -1600,7 +1597,6 @@ class Simplifier {
 
       // Refusals (serial, in rank order), then apply the rest in parallel.
       t = Clock::now();
-      uint32_t offset = 0;
       std::size_t removed = 0;
       for (const uint32_t at : byrank_) {
         Job& j = jobs[at];
@@ -1609,7 +1605,6 @@ class Simplifier {
         if (j.verdict == Verdict::ok && removed >= goal) j.verdict = Verdict::deferred;
         switch (j.verdict) {
           case Verdict::ok:
-            offset += j.renamed;
             removed += j.e1 != kNone ? 2 : 1;
             continue;
           case Verdict::deferred:
@@ -1632,28 +1627,28 @@ class Simplifier {
         add_skip(j.u, j.w);
         compute_candidate(j.u);
       }
-      // The kept jobs, copied out in vertex order (nothing from here on depends on the rank
-      // order), so that the passes below read them in sequence.
-      kept_.clear();
-      for (uint32_t i : vorder)
-        if (jobs[i].verdict == Verdict::ok) {
-          kept_.push_back(jobs[i]);
-          kept_.back().offset = kept_.size() == 1 ? 0 : kept_[kept_.size() - 2].offset + kept_[kept_.size() - 2].renamed;
-        }
-      jobs.swap(kept_);
-      vorder.resize(jobs.size());
-      for (std::size_t i = 0; i < jobs.size(); ++i) vorder[i] = static_cast<uint32_t>(i);
-      renamed_.resize(offset);
-      for_jobs(64, [&](uint32_t i) {
-        apply(jobs[i]);
-        refresh_costs(jobs[i], round);
-      });
-      for (const Job& j : jobs) {
+      // The kept jobs are applied where they are, in vertex order (nothing from here on depends
+      // on the rank order); their renamed corners are listed in that order.
+      std::size_t kept = 0;
+      uint32_t offset = 0;
+      for (Job& j : jobs) {
+        if (j.verdict != Verdict::ok) continue;
+        j.offset = offset;
+        offset += j.renamed;
+        ++kept;
         alive_faces_ -= j.e1 != kNone ? 2 : 1;
         stats_.max_error = std::max(stats_.max_error, std::sqrt(j.plan.cost));
       }
-      for_jobs(64, [&](uint32_t i) { refresh_candidates(jobs[i], round); });
-      stats_.collapses += jobs.size();
+      renamed_.resize(offset);
+      for_jobs(64, [&](uint32_t i) {
+        if (jobs[i].verdict != Verdict::ok) return;
+        apply(jobs[i]);
+        refresh_costs(jobs[i], round);
+      });
+      for_jobs(64, [&](uint32_t i) {
+        if (jobs[i].verdict == Verdict::ok) refresh_candidates(jobs[i], round);
+      });
+      stats_.collapses += kept;
       time_apply_ += seconds_since(t);
     }
     // Vertices held back by the error bound.
@@ -1725,8 +1720,8 @@ class Simplifier {
   // check_local before anything reads it, so it is neither zeroed nor on 4 KiB pages.
   std::vector<NewFace, HugePageNoInitAllocator<NewFace>> mf_;
   std::vector<Job> jobs_;  // the round's picked collapses (in rank order when picked, then in vertex order)
-  std::vector<Job> kept_;
   std::vector<uint32_t> byrank_;  // the jobs' places in vertex order, in rank order
+  std::vector<std::pair<uint32_t, uint32_t>> picked_;  // the round's picks (holder, other end), in rank order
   std::vector<uint32_t> sort_tmp_;
   // The face grid.
   float glo_[3] = {0, 0, 0}, gtop_[3] = {0, 0, 0}, ginv_ = 1, gmargin_ = 1;
