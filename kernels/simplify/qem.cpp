@@ -319,8 +319,7 @@ class Simplifier {
     parent_.resize(nv_);
     touch_.assign(nv_, 0);
     apex_.assign(nv_, 0);
-    claim_.assign(nv_, 0);
-    near_.assign(nv_, 0);
+    stale_.assign(nv_, 0);
     cert_.assign(nv_, 0);
     skip_.assign(nv_, {kNone, kNone, kNone});
     ecost_.assign(tri_.size(), kInfF);
@@ -1409,47 +1408,22 @@ class Simplifier {
   }
 
   /// Right after the collapse is applied (while its neighbourhood is in cache): edge costs
-  /// around the survivor, and a count of the survivors next to each vertex (round << 2 | count,
-  /// saturating at 3). Other collapses of the round being applied meanwhile change nothing this
-  /// reads: the survivor's fan, its neighbours' flags, quadrics and positions are theirs only if
-  /// an end of theirs were next to the survivor, which the picking rules out.
+  /// around the survivor, whose candidate and its neighbours' are marked stale (the round's
+  /// number; a neighbour of two survivors is marked by both, with the same value). Other
+  /// collapses of the round being applied meanwhile change nothing this reads: the survivor's
+  /// fan, its neighbours' flags, quadrics and positions are theirs only if an end of theirs
+  /// were next to the survivor, which the picking rules out.
   void refresh_costs(const Job& j, uint32_t round) {
+    stale_[j.plan.survivor] = round;
     for_edges(j.plan.survivor, [&](uint32_t x, uint32_t e) {
       store_edge_cost(e);
-      std::atomic_ref<uint32_t> t(near_[x]);
-      uint32_t old = t.load(std::memory_order_relaxed), now;
-      do {
-        now = (old >> 2) == round ? std::min(old + 1, (round << 2) | 3u) : (round << 2) | 1u;
-      } while (!t.compare_exchange_weak(old, now, std::memory_order_relaxed));
+      std::atomic_ref<uint32_t>(stale_[x]).store(round, std::memory_order_relaxed);
       return true;
     });
   }
-  /// Then the candidates around it (a neighbour of two survivors is done once) and the moved
-  /// faces' boxes for the next round's grid.
-  void refresh_candidates(const Job& j, uint32_t round) {
-    const uint32_t sv = j.plan.survivor, r = j.plan.removed;
-    clear_skips(sv);
-    compute_candidate(sv);
-    for_edges(sv, [&](uint32_t x, uint32_t e) {
-      if (near_[x] == ((round << 2) | 1u)) {
-        // Next to this survivor only: its other edges kept their costs, so unless its candidate
-        // went to r or sv (or it has refusals to forget) the new edge is the only news.
-        const uint32_t o = cother_[x];
-        if (o != r && o != sv && skip_[x][0] == kNone && !(vflag_[x] & kBlocked)) {
-          if (!(vflag_[x] & (kRemoved | kFrozen | kLocked)) && survivor_of(x, sv, opp_[e] == kNone) == sv) {
-            const float c = ecost_[e];
-            if (c < ccost_[x] || (c == ccost_[x] && c < kInfF && sv < o)) ccost_[x] = c, cother_[x] = sv, cslot_[x] = e;
-          }
-          return true;
-        }
-        clear_skips(x);
-        compute_candidate(x);
-      } else if (std::atomic_ref<uint32_t>(claim_[x]).exchange(round, std::memory_order_relaxed) != round) {
-        clear_skips(x);
-        compute_candidate(x);
-      }
-      return true;
-    });
+  /// Then the moved faces' boxes and keys for the next round's grid, and the certificates.
+  void refresh_candidates(const Job& j) {
+    const uint32_t sv = j.plan.survivor;
     const NewFace* mine = mf_.data() + j.moved_offset;
     if (!gbox_.empty())
       for (uint32_t k = 0; k < j.moved; ++k) gbox_[mine[k].id] = mine[k].box;
@@ -1646,7 +1620,17 @@ class Simplifier {
         refresh_costs(jobs[i], round);
       });
       for_jobs(64, [&](uint32_t i) {
-        if (jobs[i].verdict == Verdict::ok) refresh_candidates(jobs[i], round);
+        if (jobs[i].verdict == Verdict::ok) refresh_candidates(jobs[i]);
+      });
+      // The stale candidates, in vertex order, with no atomics (the per-collapse refresh this
+      // replaced counted the survivors next to each neighbour to spare some of them and
+      // claimed the shared ones: measured the same, with more code).
+      parallel_blocks(nv_, kGrain, [&](std::size_t lo, std::size_t hi) {
+        for (std::size_t v = lo; v < hi; ++v)
+          if (stale_[v] == round) {
+            clear_skips(static_cast<uint32_t>(v));
+            compute_candidate(static_cast<uint32_t>(v));
+          }
       });
       stats_.collapses += kept;
       time_apply_ += seconds_since(t);
@@ -1713,7 +1697,7 @@ class Simplifier {
   mutable State<uint8_t> cert_;  // star certificates (star_cert)
   State<Quadric> q_;
   State<float> ecost_, ccost_;
-  State<uint32_t> cother_, cslot_, parent_, touch_, apex_, claim_, near_;
+  State<uint32_t> cother_, cslot_, parent_, touch_, apex_, stale_;
   State<std::array<uint32_t, 3>> skip_;
   std::vector<uint32_t> renamed_;  // the round's renamed corners, per job
   // The round's moved faces (60 MB in the first round at 1M faces): each slot is written by
