@@ -126,11 +126,7 @@ TEST(Repair, SplitsABowTieVertexIntoTwoSolids) {
 
 TEST(Repair, RelaxesASpikeThroughTheBody) {
   Mesh m = lens(4, 20000);
-  // Push the topmost vertex down through the bottom of the lens.
-  std::size_t top = 0;
-  for (std::size_t v = 1; v < m.num_vertices(); ++v)
-    if (m.z[v] > m.z[top]) top = v;
-  m.z[top] -= 400;
+  test::push_top_down(m, 400);  // through the bottom of the lens
   ASSERT_GT(check(m).self_intersecting_pairs, 0u);
   const RepairResult r = repair(m);
   EXPECT_GT(r.report.self_intersections_found, 0u);

@@ -476,10 +476,7 @@ TEST(Simplify, NoOneSheetProofOnASelfIntersectingComponent) {
   // One vertex of the top pushed down through the bottom: the lens is no longer embedded, so
   // faces facing one way near a collapse prove nothing (a sheet may then cross itself).
   Mesh m = orebody(20000, 3);
-  std::size_t top = 0;
-  for (std::size_t v = 0; v < m.num_vertices(); ++v)
-    if (m.z[v] > m.z[top]) top = v;
-  m.z[top] -= 400.0;
+  test::push_top_down(m, 400.0);
   const std::size_t before = check(m).self_intersecting_pairs;
   ASSERT_GT(before, 0u);
   const ProofRun r = run_with_and_without_the_proof(m, 4000);

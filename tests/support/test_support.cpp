@@ -13,6 +13,13 @@
 
 namespace lode::test {
 
+void push_top_down(Mesh& m, double depth) {
+  std::size_t top = 0;
+  for (std::size_t v = 1; v < m.num_vertices(); ++v)
+    if (m.z[v] > m.z[top]) top = v;
+  m.z[top] -= depth;
+}
+
 Mesh make_box(double x0, double y0, double z0, double x1, double y1, double z1) {
   Mesh m;
   for (int i = 0; i < 8; ++i) m.add_vertex(i & 1 ? x1 : x0, i & 2 ? y1 : y0, i & 4 ? z1 : z0);

@@ -13,6 +13,10 @@ namespace lode::test {
 /// A unit-free axis-aligned box [lo, hi], 12 triangles, outward-oriented.
 Mesh make_box(double x0, double y0, double z0, double x1, double y1, double z1);
 
+/// Moves the topmost vertex (the first of the highest) down by `depth`: through the bottom of
+/// a lens deeper than `depth`, a spike whose faces cross the far side.
+void push_top_down(Mesh& m, double depth);
+
 /// A fresh directory under the system temp dir, removed when the object goes away.
 class TempDir {
  public:
