@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <cstring>
 #include <numbers>
+#include <tuple>
 #include <utility>
 
 #include "kernels/core/huge_page_allocator.hpp"
@@ -256,7 +257,7 @@ struct Scratch {
   std::vector<uint64_t> fmask;  // per moved face: the slots of its rim vertices
   std::vector<FBox> fbox;       // per moved face: its box (packed)
   std::vector<uint32_t> hits;   // the entries a query found
-  std::vector<Vec3d> pts;
+  std::vector<Vec3d> pts;       // the points a collapse's reach holds (check_local)
   uint32_t stamp = 0;
 };
 
@@ -861,8 +862,9 @@ class Simplifier {
   /// moved faces against the grid. It holds when every cell that a query of j.reach scans
   /// (so every face, live or pending, whose box meets the reach) belongs to j's sheet and faces
   /// the way the survivor's new star does along the axis its certificate projects on. Then,
-  /// with the round's better-ranked collapses applied, the sheet is still closed and embedded
-  /// and every face of it that meets the reach faces that way; two crossings of one line in the
+  /// whichever of the round's other collapses are applied before it (their moved faces are in
+  /// the keys too), the sheet is still closed and embedded and every face of it that meets the
+  /// reach faces that way; two crossings of one line in the
   /// reach would face the same way, which a closed embedded surface cannot do (they alternate),
   /// so the surface inside the reach projects one to one. The faces around the ends project onto
   /// a polygon that the new star tiles exactly (it embeds: one orientation, winding one), and any
@@ -921,9 +923,6 @@ class Simplifier {
         for (at[0] = lo[0]; at[0] <= hi[0]; ++at[0])
           f(cell_index(at[0], at[1], at[2]), static_cast<const uint32_t*>(at));
   }
-  /// f(ref) once for every entry whose (quantised) box meets box b: a narrow entry in its one
-  /// cell (from a cell before b's on each axis), a wide one in the cell holding the low corner
-  /// of the two boxes' intersection; stops when f returns false.
   /// f(cell, at) for the cells a query of box b scans (from a cell before b's on each axis, for
   /// the narrow entries); stops when f returns false, and then returns false.
   template <class F>
@@ -938,6 +937,9 @@ class Simplifier {
         }
     return true;
   }
+  /// f(ref) once for every entry whose (quantised) box meets box b: a narrow entry in its one
+  /// cell (from a cell before b's on each axis), a wide one in the cell holding the low corner
+  /// of the two boxes' intersection; stops when f returns false.
   template <class F>
   bool query(const FBox& b, F&& f) const {
     uint32_t lo[3];
@@ -1141,7 +1143,7 @@ class Simplifier {
 
   /// A certificate that the current star of x embeds (StarTest in the projection of its summed
   /// normal): 0 when it does not (or x is on a border or frozen), else kCertValid | sign | axis.
-  /// Computed lazily and cached in cert_ until the star changes (see refresh_candidates); the
+  /// Computed lazily and cached in cert_ until the star changes (see refresh_boxes_and_certificates); the
   /// value depends only on the current mesh, so concurrent computations store the same byte.
   static constexpr uint8_t kCertValid = 0x80, kCertPositive = 0x04;
   uint8_t star_cert(uint32_t x) const {
@@ -1422,7 +1424,7 @@ class Simplifier {
     });
   }
   /// Then the moved faces' boxes and keys for the next round's grid, and the certificates.
-  void refresh_candidates(const Job& j) {
+  void refresh_boxes_and_certificates(const Job& j) {
     const uint32_t sv = j.plan.survivor;
     const NewFace* mine = mf_.data() + j.moved_offset;
     if (!gbox_.empty())
@@ -1620,7 +1622,7 @@ class Simplifier {
         refresh_costs(jobs[i], round);
       });
       for_jobs(64, [&](uint32_t i) {
-        if (jobs[i].verdict == Verdict::ok) refresh_candidates(jobs[i]);
+        if (jobs[i].verdict == Verdict::ok) refresh_boxes_and_certificates(jobs[i]);
       });
       // The stale candidates, in vertex order, with no atomics (the per-collapse refresh this
       // replaced counted the survivors next to each neighbour to spare some of them and
@@ -1700,7 +1702,7 @@ class Simplifier {
   State<uint32_t> cother_, cslot_, parent_, touch_, apex_, stale_;
   State<std::array<uint32_t, 3>> skip_;
   std::vector<uint32_t> renamed_;  // the round's renamed corners, per job
-  // The round's moved faces (60 MB in the first round at 1M faces): each slot is written by
+  // The round's moved faces (36 MB in the first round at 1M faces): each slot is written by
   // check_local before anything reads it, so it is neither zeroed nor on 4 KiB pages.
   std::vector<NewFace, HugePageNoInitAllocator<NewFace>> mf_;
   std::vector<Job> jobs_;  // the round's picked collapses (in rank order when picked, then in vertex order)
