@@ -23,6 +23,7 @@ void report(benchmark::State& state, const SimplifyReport& r) {
   state.counters["refused"] = static_cast<double>(r.refused_link + r.refused_flip + r.refused_quality +
                                                   r.refused_self_intersection);
   state.counters["max_error_m"] = r.max_error;
+  state.counters["proved"] = static_cast<double>(r.self_intersection_proofs);
   for (const auto& [name, secs] : r.timings_s) state.counters["s_" + name] = secs;
   state.counters["faces_per_s"] =
       benchmark::Counter(static_cast<double>(r.input_faces), benchmark::Counter::kIsIterationInvariantRate);

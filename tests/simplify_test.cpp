@@ -609,6 +609,7 @@ TEST(SimplifyCli, ExitCodesReportAndDeterminism) {
   EXPECT_TRUE(j["target_reached"].get<bool>());
   EXPECT_LE(j["output"]["faces"].get<std::size_t>(), j["target_faces"].get<std::size_t>());
   EXPECT_GT(j["locked_vertices"]["lines"].get<std::size_t>(), 0u);
+  EXPECT_GT(j["self_intersection_proofs"].get<std::size_t>(), j["collapses"].get<std::size_t>() / 2);
   EXPECT_TRUE(j["output_check"]["valid"].get<bool>());
   EXPECT_TRUE(j["refused"].contains("self_intersection"));
   EXPECT_TRUE(j["timings_s"].contains("total"));

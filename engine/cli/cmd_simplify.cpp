@@ -43,6 +43,7 @@ Json simplify_report_json(const SimplifyReport& r, const CheckReport& out) {
                   {"quality", r.refused_quality},
                   {"self_intersection", r.refused_self_intersection},
                   {"error", r.refused_error}};
+  j["self_intersection_proofs"] = r.self_intersection_proofs;
   j["rounds"] = r.rounds;
   j["max_error"] = r.max_error;
   j["output_check"] = {{"valid", out.valid},

@@ -162,6 +162,7 @@ SimplifyResult simplify(const Mesh& input, const SimplifyParams& params) {
   rep.refused_quality = s.refused_quality;
   rep.refused_self_intersection = s.refused_self_intersection;
   rep.refused_error = s.refused_error;
+  rep.self_intersection_proofs = s.one_sheet_proofs;
   rep.rounds = s.rounds;
   rep.max_error = s.max_error;
   clock.stage("output", 1.0);

@@ -64,6 +64,8 @@ struct SimplifyReport {
   std::size_t collapses = 0;
   std::size_t refused_link = 0, refused_flip = 0, refused_quality = 0, refused_self_intersection = 0;
   std::size_t refused_error = 0;     ///< vertices left whose cheapest collapse exceeds max_error
+  /// Collapses shown free of self-intersections by the one-sheet proof instead of being tested.
+  std::size_t self_intersection_proofs = 0;
   std::size_t rounds = 0;
   double max_error = 0;              ///< largest collapse error made, model units
   Timings timings_s;
