@@ -5,7 +5,9 @@
 #include <tbb/parallel_sort.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <limits>
 
 #include "kernels/core/parallel.hpp"
 #include "kernels/geometry/measures.hpp"
@@ -134,6 +136,24 @@ struct Corners {
   uint32_t v[3];
   uint32_t certified;
 };
+// A leaf's face boxes by coordinate (lanes past the leaf's end never overlap anything), so that
+// one box is tested against the whole leaf in a few vector compares: the pair loop is some 20
+// million box tests at 1M faces, most of them between the faces of one leaf or two.
+struct LeafBoxes {
+  float lo[3][FaceBoxTree::kLeafFaces], hi[3][FaceBoxTree::kLeafFaces];
+};
+/// Bit i set when b overlaps the leaf's box i.
+uint32_t overlaps(const FloatBox& b, const LeafBoxes& l) noexcept {
+  uint8_t hit[FaceBoxTree::kLeafFaces];
+  for (std::size_t i = 0; i < FaceBoxTree::kLeafFaces; ++i)
+    hit[i] = static_cast<uint8_t>(static_cast<int>(b.hi[0] >= l.lo[0][i]) & static_cast<int>(l.hi[0][i] >= b.lo[0]) &
+                                  static_cast<int>(b.hi[1] >= l.lo[1][i]) & static_cast<int>(l.hi[1][i] >= b.lo[1]) &
+                                  static_cast<int>(b.hi[2] >= l.lo[2][i]) & static_cast<int>(l.hi[2][i] >= b.lo[2]));
+  uint32_t m = 0;
+  for (std::size_t i = 0; i < FaceBoxTree::kLeafFaces; ++i) m |= static_cast<uint32_t>(hit[i]) << i;
+  return m;
+}
+
 bool share_certified(const Corners& a, const Corners& b) noexcept {
   for (int i = 0; i < 3; ++i)
     if (((a.certified >> i) & 1u) && (a.v[i] == b.v[0] || a.v[i] == b.v[1] || a.v[i] == b.v[2])) return true;
@@ -163,6 +183,18 @@ std::vector<std::pair<uint32_t, uint32_t>> self_intersections(const MeshView& me
   // Each leaf queries the leaves from its own on, so every overlapping pair of faces is met
   // once; one query per leaf instead of per face opens far fewer nodes.
   const std::size_t n = tree.leaves(), nblocks = (n + kBlock - 1) / kBlock;
+  std::vector<LeafBoxes, HugePageNoInitAllocator<LeafBoxes>> leaf_boxes(n);  // written whole next
+  parallel_blocks(n, 1024, [&](std::size_t lo, std::size_t hi) {
+    constexpr float kInf = std::numeric_limits<float>::infinity();
+    for (std::size_t l = lo; l < hi; ++l)
+      for (std::size_t i = 0; i < FaceBoxTree::kLeafFaces; ++i) {
+        const std::size_t p = l * FaceBoxTree::kLeafFaces + i;
+        for (int k = 0; k < 3; ++k) {
+          leaf_boxes[l].lo[k][i] = p < tree.size() ? tree.box(p).lo[k] : kInf;
+          leaf_boxes[l].hi[k][i] = p < tree.size() ? tree.box(p).hi[k] : -kInf;
+        }
+      }
+  });
   std::vector<std::vector<std::pair<uint32_t, uint32_t>>> found(nblocks);
   parallel_blocks(nblocks, 1, [&](std::size_t b0, std::size_t b1) {
     for (std::size_t b = b0; b < b1; ++b) {
@@ -171,29 +203,28 @@ std::vector<std::pair<uint32_t, uint32_t>> self_intersections(const MeshView& me
         const std::size_t p0 = l * FaceBoxTree::kLeafFaces, p1 = tree.leaf_end(l);
         const FloatBox& own = tree.leaf_box(l);
         tree.for_each_leaf_overlap(own, l, [&](std::size_t other) {
-          auto decide = [&](std::size_t p, std::size_t q) {
-            if (!boxes_overlap(tree.box(p), tree.box(q))) return;
-            if (share_certified(corners[p], corners[q])) return;
-            const uint32_t f = tree.face(p), g = tree.face(q);
-            if (test(f, g) && out.size() < options.max_pairs) out.emplace_back(std::min(f, g), std::max(f, g));
+          // Pairs whose boxes overlap (mask bits), then the corner and exact tests.
+          const std::size_t q0 = other * FaceBoxTree::kLeafFaces;
+          const auto decide = [&](std::size_t p, uint32_t mask) {
+            for (; mask != 0; mask &= mask - 1) {
+              const std::size_t q = q0 + static_cast<std::size_t>(std::countr_zero(mask));
+              if (share_certified(corners[p], corners[q])) continue;
+              const uint32_t f = tree.face(p), g = tree.face(q);
+              if (test(f, g) && out.size() < options.max_pairs) out.emplace_back(std::min(f, g), std::max(f, g));
+            }
           };
           if (other == l) {
-            for (std::size_t p = p0; p < p1; ++p)
-              for (std::size_t q = p + 1; q < p1; ++q) decide(p, q);
+            for (std::size_t p = p0; p < p1; ++p) {
+              const uint32_t after = ~((2u << (p - p0)) - 1u);  // the faces after p only
+              decide(p, overlaps(tree.box(p), leaf_boxes[l]) & after);
+            }
             return;
           }
-          // Two leaves overlap in a sliver, usually: only the faces of each that reach into the
-          // other leaf's box can pair (2 x 16 box tests, then the few pairs among those faces,
-          // instead of 256 pairs).
+          // Two leaves overlap in a sliver, usually: only the faces of this one that reach into
+          // the other leaf's box are tested against its faces.
           const FloatBox& theirs = tree.leaf_box(other);
-          std::size_t mine[FaceBoxTree::kLeafFaces], near[FaceBoxTree::kLeafFaces], nm = 0, nn = 0;
           for (std::size_t p = p0; p < p1; ++p)
-            if (boxes_overlap(tree.box(p), theirs)) mine[nm++] = p;
-          if (nm == 0) return;
-          for (std::size_t q = other * FaceBoxTree::kLeafFaces; q < tree.leaf_end(other); ++q)
-            if (boxes_overlap(tree.box(q), own)) near[nn++] = q;
-          for (std::size_t i = 0; i < nm; ++i)
-            for (std::size_t j = 0; j < nn; ++j) decide(mine[i], near[j]);
+            if (boxes_overlap(tree.box(p), theirs)) decide(p, overlaps(tree.box(p), leaf_boxes[other]));
         });
       }
     }
