@@ -42,7 +42,6 @@ constexpr uint8_t kLocked = 1;   // never moves, never removed; may be a collaps
 constexpr uint8_t kFrozen = 2;   // never moves, never removed, never a target
 constexpr uint8_t kBorder = 4;   // on a border edge
 constexpr uint8_t kRemoved = 8;  // collapsed away (or in no face)
-constexpr uint8_t kBlocked = 16; // every edge tried was refused; waits for its neighbourhood to change
 
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
@@ -314,6 +313,7 @@ class Simplifier {
     const auto& status = ct.edge_status;
 
     vflag_.assign(nv_, 0);
+    blocked_.assign(nv_, 0);
     deg_.resize(nv_);
     fdead_.assign(nf_, 0);
     q_.resize(nv_);
@@ -588,7 +588,7 @@ class Simplifier {
   void compute_candidate(uint32_t v) {
     ccost_[v] = kInfF;
     cother_[v] = kNone;
-    if (vflag_[v] & (kRemoved | kFrozen | kLocked | kBlocked)) return;
+    if ((vflag_[v] & (kRemoved | kFrozen | kLocked)) || blocked_[v]) return;
     float best = kInfF;
     uint32_t bw = kNone, be = kNone;
     const auto& sk = skip_[v];
@@ -623,7 +623,7 @@ class Simplifier {
   }
   void clear_skips(uint32_t v) {
     skip_[v] = {kNone, kNone, kNone};
-    vflag_[v] &= static_cast<uint8_t>(~kBlocked);
+    blocked_[v] = 0;
   }
   void add_skip(uint32_t v, uint32_t w) {
     auto& sk = skip_[v];
@@ -633,7 +633,7 @@ class Simplifier {
         return;
       }
     }
-    vflag_[v] |= kBlocked;
+    blocked_[v] = 1;
   }
   /// Edge costs around v and the candidates of v and its neighbours (serial use).
   void refresh_around(uint32_t v) {
@@ -1696,6 +1696,9 @@ class Simplifier {
   State<uint32_t> tri_, deg_;
   CornerTable::Array<uint32_t> opp_, vcorner_;  // taken over from the corner table (moved, not copied)
   State<uint8_t> vflag_, fdead_;
+  // Per vertex: every edge it tried was refused; it waits for its neighbourhood to change. Not
+  // a vflag_ bit: the candidate pass clears it while neighbours read their flags.
+  State<uint8_t> blocked_;
   mutable State<uint8_t> cert_;  // star certificates (star_cert)
   State<Quadric> q_;
   State<float> ecost_, ccost_;
