@@ -20,6 +20,7 @@
 #include "lode/error.hpp"
 #include "lode/generate.hpp"
 #include "lode/io.hpp"
+#include "lode/repair.hpp"
 #include "lode/simplify.hpp"
 #include "support/test_support.hpp"
 
@@ -446,10 +447,7 @@ TEST(Simplify, ShellsJoinedByATunnelAreOneComponentAndKeptApart) {
 struct ProofRun {
   kernels::QemResult with, without;
 };
-ProofRun run_with_and_without_the_proof(const Mesh& m, std::size_t faces) {
-  std::vector<uint8_t> locked(m.num_vertices(), 0);
-  const std::vector<uint8_t> near = near_lines(m, surface_lines(m.num_faces()), 4.0);
-  for (std::size_t v = 0; v < m.num_vertices(); ++v) locked[v] = near[v];
+ProofRun run_with_and_without_the_proof(const Mesh& m, std::size_t faces, const std::vector<uint8_t>& locked) {
   kernels::QemParams p;
   p.target_faces = faces;
   ProofRun r{kernels::simplify_qem(view(m), locked, p), {}};
@@ -458,18 +456,35 @@ ProofRun run_with_and_without_the_proof(const Mesh& m, std::size_t faces) {
   return r;
 }
 
-TEST(Simplify, TheOneSheetProofGivesTheVerdictsOfTheTests) {
-  // Both decide exactly, so the output is the same bits; the proof must also do the work.
-  const Mesh m = orebody(100000, 3);
-  const ProofRun r = run_with_and_without_the_proof(m, 10000);
+// Both decide exactly, so the output is the same bits (and a valid solid).
+void expect_the_same_bits(const ProofRun& r) {
   EXPECT_TRUE(r.with.x == r.without.x && r.with.y == r.without.y && r.with.z == r.without.z);
   EXPECT_EQ(r.with.tri, r.without.tri);
   EXPECT_EQ(r.with.stats.refused_self_intersection, r.without.stats.refused_self_intersection);
   EXPECT_EQ(r.without.stats.one_sheet_proofs, 0u);
-  EXPECT_GT(r.with.stats.one_sheet_proofs, r.with.stats.collapses / 2);
   Mesh out;
   out.x = r.with.x, out.y = r.with.y, out.z = r.with.z, out.tri = r.with.tri;
   expect_valid_solid(out);
+}
+
+TEST(Simplify, TheOneSheetProofGivesTheVerdictsOfTheTests) {
+  // Both decide exactly, so the output is the same bits; the proof must also do the work.
+  const Mesh m = orebody(100000, 3);
+  const ProofRun r = run_with_and_without_the_proof(m, 10000, near_lines(m, surface_lines(m.num_faces()), 4.0));
+  expect_the_same_bits(r);
+  EXPECT_GT(r.with.stats.one_sheet_proofs, r.with.stats.collapses / 2);
+}
+
+TEST(Simplify, TheOneSheetProofGivesTheVerdictsOfTheTestsOnRealData) {
+  // The Babbitt wireframe, repaired into a closed manifold: sharp features, thin parts and
+  // faces of every direction, so the proof stands in for fewer of the tests (11,988 of 25,498
+  // collapses here); the rest are tested, with the same verdicts.
+  const RepairResult fixed = repair(io::read_mesh(test::data_path("real/Mpz.stl")));
+  ASSERT_TRUE(check(fixed.mesh).valid);
+  const ProofRun r = run_with_and_without_the_proof(fixed.mesh, fixed.mesh.num_faces() / 5,
+                                                    std::vector<uint8_t>(fixed.mesh.num_vertices(), 0));
+  expect_the_same_bits(r);
+  EXPECT_GT(r.with.stats.one_sheet_proofs, r.with.stats.collapses / 4);
 }
 
 TEST(Simplify, NoOneSheetProofOnASelfIntersectingComponent) {
@@ -479,7 +494,7 @@ TEST(Simplify, NoOneSheetProofOnASelfIntersectingComponent) {
   test::push_top_down(m, 400.0);
   const std::size_t before = check(m).self_intersecting_pairs;
   ASSERT_GT(before, 0u);
-  const ProofRun r = run_with_and_without_the_proof(m, 4000);
+  const ProofRun r = run_with_and_without_the_proof(m, 4000, std::vector<uint8_t>(m.num_vertices(), 0));
   EXPECT_EQ(r.with.stats.one_sheet_proofs, 0u);
   EXPECT_EQ(r.with.tri, r.without.tri);
 }
