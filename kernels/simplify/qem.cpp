@@ -661,18 +661,15 @@ class Simplifier {
   /// but the cells stay contiguous, sized to the current faces and free of superseded entries:
   /// appending each round's entries to per-cell lists instead left half of every query's scan
   /// in scattered, mostly stale list nodes.
-  void build_grid(std::span<Job> jobs, std::span<const uint32_t> order) {
+  void build_grid(std::span<Job> jobs) {
     Big<FBox>& box = gbox_;
     // The live faces, in id order (dropping the dead ones costs a pass over the live ones only).
-    if (box.empty()) {
+    if (!box.empty()) {
+      std::erase_if(live_, [&](uint32_t f) { return fdead_[f] != 0; });
+    } else {
       live_.reserve(nf_);
       for (std::size_t f = 0; f < nf_; ++f)
         if (!fdead_[f]) live_.push_back(static_cast<uint32_t>(f));
-    } else {
-      std::erase_if(live_, [&](uint32_t f) { return fdead_[f] != 0; });
-    }
-    const std::size_t nlive = live_.size();
-    if (box.empty()) {
       // The extent is taken once: faces that move out later are clamped into the border cells.
       box.resize(nf_);
       parallel_blocks(nf_, kGrain, [&](std::size_t lo, std::size_t hi) {
@@ -696,6 +693,7 @@ class Simplifier {
         gext_[k] = std::max(0.0, static_cast<double>(all.hi[k]) - static_cast<double>(all.lo[k]));
       }
     }
+    const std::size_t nlive = live_.size();
     const double faces = static_cast<double>(std::max<std::size_t>(alive_faces_, 1));
     const double vol = std::max(gext_[0], 1e-9) * std::max(gext_[1], 1e-9) * std::max(gext_[2], 1e-9);
     // Cells of about 3 edge lengths (measured best between 1 and 6 with entries in every cell a
@@ -715,7 +713,7 @@ class Simplifier {
     const auto pending = [&](auto&& f) {
       parallel_blocks(jobs.size(), 256, [&](std::size_t lo, std::size_t hi) {
         for (std::size_t q = lo; q < hi; ++q) {
-          const uint32_t i = order[q];
+          const auto i = static_cast<uint32_t>(q);
           const Job& j = jobs[i];
           if (j.verdict != Verdict::ok) continue;
           for (uint32_t k = 0; k < j.moved; ++k) f(i, j.moved_offset + k);
@@ -764,7 +762,7 @@ class Simplifier {
       std::atomic<bool> unproved{false};
       parallel_blocks(jobs.size(), 256, [&](std::size_t lo, std::size_t hi) {
         for (std::size_t q = lo; q < hi; ++q) {
-          Job& j = jobs[order[q]];
+          Job& j = jobs[q];
           j.proved = j.verdict == Verdict::ok && one_sheet(j);
           if (j.verdict != Verdict::ok || j.proved || j.moved == 0) continue;
           unproved.store(true, std::memory_order_relaxed);
@@ -1533,17 +1531,15 @@ class Simplifier {
         std::tie(j.u, j.w) = picked_[vorder[k]];
         j.rank = vorder[k];
         byrank_[vorder[k]] = static_cast<uint32_t>(k);
-        vorder[k] = static_cast<uint32_t>(k);
       }
       const auto for_jobs = [&](std::size_t grain, auto&& f) {
-        parallel_blocks(vorder.size(), grain, [&](std::size_t lo, std::size_t hi) {
-          for (std::size_t k = lo; k < hi; ++k) f(vorder[k]);
+        parallel_blocks(jobs.size(), grain, [&](std::size_t lo, std::size_t hi) {
+          for (std::size_t k = lo; k < hi; ++k) f(static_cast<uint32_t>(k));
         });
       };
       for_jobs(64, [&](uint32_t i) { jobs[i].verdict = prepare(jobs[i]); });
       uint32_t moved = 0;
-      for (uint32_t i : vorder) {
-        Job& j = jobs[i];
+      for (Job& j : jobs) {
         if (j.verdict != Verdict::ok) continue;
         j.moved_offset = moved;
         moved += j.moved;
@@ -1555,7 +1551,7 @@ class Simplifier {
       time_check_ += seconds_since(t);
       if (si) {
         t = Clock::now();
-        build_grid(jobs, vorder);
+        build_grid(jobs);
         time_grid_ += seconds_since(t);
         t = Clock::now();
         std::atomic<std::size_t> proved{0};

@@ -19,20 +19,16 @@
 namespace lode::kernels {
 namespace {
 
-// One candidate pair, decided: skipped faces and pairs around a certified fan are dropped before
-// any coordinate is loaded (most candidates are neighbours around a certified fan).
+// One candidate pair, decided exactly (skipped faces dropped first). The whole-mesh form drops
+// the pairs around a certified fan before this, from its corners in tree order.
 struct PairTest {
   const MeshView& m;
   std::span<const uint8_t> skip;
-  const std::vector<uint8_t>& certified;  // per vertex; empty: none certified
 
   [[nodiscard]] bool operator()(uint32_t f, uint32_t g) const {
     if (!skip.empty() && (skip[f] || skip[g])) return false;
     uint32_t vf[3], vg[3];
     for (int k = 0; k < 3; ++k) vf[k] = m.tri[3 * f + k], vg[k] = m.tri[3 * g + k];
-    if (!certified.empty())
-      for (int i = 0; i < 3; ++i)
-        if (certified[vf[i]] && (vf[i] == vg[0] || vf[i] == vg[1] || vf[i] == vg[2])) return false;
     Vec3d tf[3], tg[3];
     for (int k = 0; k < 3; ++k) {
       tf[k] = {m.x[vf[k]], m.y[vf[k]], m.z[vf[k]]};
@@ -167,7 +163,7 @@ std::vector<std::pair<uint32_t, uint32_t>> self_intersections(const MeshView& me
   if (mesh.num_faces() < 2) return {};
   const FaceBoxTree tree(mesh);
   const std::vector<uint8_t> certified = certified_fans(mesh, options.vertex_corners);
-  const PairTest test{mesh, options.skip_face, certified};
+  const PairTest test{mesh, options.skip_face};
   std::vector<Corners, HugePageNoInitAllocator<Corners>> corners(tree.size());  // written whole next
   parallel_blocks(tree.size(), 8192, [&](std::size_t lo, std::size_t hi) {
     for (std::size_t p = lo; p < hi; ++p) {
@@ -242,8 +238,7 @@ std::vector<std::pair<uint32_t, uint32_t>> self_intersections_of(const MeshView&
   const FaceBoxTree tree(mesh, near);
   std::vector<uint8_t> in_subset(mesh.num_faces(), 0);
   for (uint32_t f : faces) in_subset[f] = 1;
-  const std::vector<uint8_t> none;
-  const PairTest test{mesh, options.skip_face, none};
+  const PairTest test{mesh, options.skip_face};
   const std::size_t nblocks = (faces.size() + kBlock - 1) / kBlock;
   std::vector<std::vector<std::pair<uint32_t, uint32_t>>> found(nblocks);
   parallel_blocks(nblocks, 1, [&](std::size_t b0, std::size_t b1) {
