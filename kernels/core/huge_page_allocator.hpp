@@ -1,6 +1,6 @@
 // An allocator for large, short-lived, densely written arrays (a per-call tree, sort keys):
-// blocks of 2 MiB or more are aligned to 2 MiB and advised as transparent huge pages, so they
-// are backed by one page fault per 2 MiB instead of 512. Why: on the project's machine (a
+// blocks of 1 MiB or more are rounded up to whole 2 MiB, aligned to 2 MiB and advised as
+// transparent huge pages, so they are backed by one page fault per 2 MiB instead of 512. Why: on the project's machine (a
 // virtual machine) a 4 KiB first-touch fault costs several microseconds, and a fresh 24 MB box
 // array took 60-90 ms of faults against 10 ms of work (FaceBoxTree on 1M faces). Smaller blocks
 // and kernels that touch sparse pages (IndexScratch) keep ordinary pages.
@@ -22,6 +22,10 @@ struct HugePageAllocator {
   using value_type = T;
   static constexpr std::size_t kHuge = std::size_t{1} << 21;
   static constexpr std::size_t kDirect = std::size_t{4} << 20;
+  // From 1 MiB: a per-vertex array of a 1M-face mesh (500k vertices, 2.0 MB) fell just short of
+  // 2 MiB and took ~490 faults of ~12 us each on the project's VM (3 ms per MB), where one huge
+  // page costs 0.1-2.4 ms; rounding up wastes at most half the block.
+  static constexpr std::size_t kLarge = std::size_t{1} << 20;
 
   HugePageAllocator() noexcept = default;
   template <class U>
@@ -30,7 +34,7 @@ struct HugePageAllocator {
   T* allocate(std::size_t n) {
     if (n > static_cast<std::size_t>(-1) / sizeof(T)) throw std::bad_array_new_length();
     const std::size_t bytes = n * sizeof(T);
-    if (bytes < kHuge) return static_cast<T*>(::operator new(bytes, std::align_val_t{alignof(T)}));
+    if (bytes < kLarge) return static_cast<T*>(::operator new(bytes, std::align_val_t{alignof(T)}));
     const std::size_t rounded = (bytes + kHuge - 1) & ~(kHuge - 1);
     if (bytes < kDirect) {
       void* p = std::aligned_alloc(kHuge, rounded);
@@ -63,7 +67,7 @@ struct HugePageAllocator {
 
   void deallocate(T* p, std::size_t n) noexcept {
     const std::size_t bytes = n * sizeof(T);
-    if (bytes < kHuge) ::operator delete(p, std::align_val_t{alignof(T)});
+    if (bytes < kLarge) ::operator delete(p, std::align_val_t{alignof(T)});
     else if (bytes < kDirect) std::free(p);
     else ::munmap(p, (bytes + kHuge - 1) & ~(kHuge - 1));
   }

@@ -5,12 +5,12 @@
 
 #include <atomic>
 #include <cstdint>
+#include <span>
 #include <utility>
-#include <vector>
 
 namespace lode::kernels {
 
-inline uint32_t find_root(std::vector<uint32_t>& parent, uint32_t x) {
+inline uint32_t find_root(std::span<uint32_t> parent, uint32_t x) {
   for (;;) {
     const uint32_t p = std::atomic_ref<uint32_t>(parent[x]).load(std::memory_order_relaxed);
     if (p == x) return x;
@@ -22,7 +22,7 @@ inline uint32_t find_root(std::vector<uint32_t>& parent, uint32_t x) {
   }
 }
 
-inline void unite(std::vector<uint32_t>& parent, uint32_t a, uint32_t b) {
+inline void unite(std::span<uint32_t> parent, uint32_t a, uint32_t b) {
   for (;;) {
     a = find_root(parent, a);
     b = find_root(parent, b);

@@ -252,7 +252,7 @@ struct Scratch {
   // Per vertex: (job stamp << 8) | (slot << 2) | state for the rim vertices (those of the moved
   // faces but the survivor) of the job being tested; state 1 unknown, 2 certified, 3 not
   // certified; slot 0-62 its bit in rim masks, kNoSlot for the rim vertices past 63.
-  std::vector<uint32_t> mark;
+  std::vector<uint32_t, HugePageAllocator<uint32_t>> mark;  // 2 MB at 1M faces
   std::vector<uint64_t> fmask;  // per moved face: the slots of its rim vertices
   std::vector<FBox> fbox;       // per moved face: its box (packed)
   std::vector<uint32_t> hits;   // the entries a query found
@@ -1459,7 +1459,7 @@ class Simplifier {
     const bool si = params_.check_self_intersections;
     tbb::enumerable_thread_specific<Scratch> scratch;
     Ranked order, tmp;  // written whole by collect_candidates and the sort
-    std::vector<Job>& jobs = jobs_;
+    auto& jobs = jobs_;
     std::vector<uint32_t> vorder;
     for (uint32_t round = 1;; ++round) {
       if (!no_target_ && alive_faces_ <= target_) break;
@@ -1700,11 +1700,13 @@ class Simplifier {
   State<float> ecost_, ccost_;
   State<uint32_t> cother_, cslot_, parent_, touch_, apex_, stale_;
   State<std::array<uint32_t, 3>> skip_;
-  std::vector<uint32_t> renamed_;  // the round's renamed corners, per job
+  // The round's buffers, each a few megabytes in the first rounds at 1M faces: on huge pages
+  // (the project's VM takes ~12 us per 4 KiB first-touch fault).
+  std::vector<uint32_t, HugePageNoInitAllocator<uint32_t>> renamed_;  // the round's renamed corners, per job
   // The round's moved faces (36 MB in the first round at 1M faces): each slot is written by
   // check_local before anything reads it, so it is neither zeroed nor on 4 KiB pages.
   std::vector<NewFace, HugePageNoInitAllocator<NewFace>> mf_;
-  std::vector<Job> jobs_;  // the round's picked collapses (in rank order when picked, then in vertex order)
+  std::vector<Job, HugePageAllocator<Job>> jobs_;  // the round's picked collapses (in rank order when picked, then in vertex order)
   std::vector<uint32_t> byrank_;  // the jobs' places in vertex order, in rank order
   std::vector<std::pair<uint32_t, uint32_t>> picked_;  // the round's picks (holder, other end), in rank order
   std::vector<uint32_t> sort_tmp_;
@@ -1722,7 +1724,7 @@ class Simplifier {
   Big<uint32_t> gcell_;   // per cell, for the one-sheet proof (see build_grid)
   Big<uint8_t> gneed_;    // per cell: scanned by a query of an unproved collapse
   Big<uint32_t> ghome_;   // per live face: the cell of its one entry, or kWideHome
-  std::vector<uint32_t> live_, gsel_;  // the live faces; those with entries (with proofs)
+  std::vector<uint32_t, HugePageNoInitAllocator<uint32_t>> live_, gsel_;  // the live faces; those with entries (with proofs)
   Big<uint32_t> mhome_;   // per moved face of the round: the cell of its one entry, or kWideHome
   State<uint32_t> fkey_;  // per face: sheet << 6 | facing (see find_sheets); empty: no proofs
 };

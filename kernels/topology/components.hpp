@@ -8,11 +8,14 @@
 #include <span>
 #include <vector>
 
+#include "kernels/core/huge_page_allocator.hpp"
+
 namespace lode::kernels {
 
 struct Components {
   uint32_t count = 0;
-  std::vector<uint32_t> face_component;  ///< per face: component index, numbered by smallest vertex id
+  /// per face: component index, numbered by smallest vertex id (on huge pages: 4 MB at 1M faces)
+  std::vector<uint32_t, HugePageNoInitAllocator<uint32_t>> face_component;
   std::vector<uint32_t> faces_per_component;
 };
 
