@@ -606,20 +606,19 @@ class Simplifier {
     cother_[v] = bw;
     cslot_[v] = be;
   }
-  /// A corner opposite the edge (u, w): the one remembered with u's candidate when it still is,
-  /// else found on u's fan (kNone when they are not neighbours).
-  [[nodiscard]] uint32_t edge_slot(uint32_t u, uint32_t w) const {
+  /// The corner opposite candidate u's edge (u, cother_[u]) in one of its faces, as remembered
+  /// with the candidate. Always current at the pick: a collapse changes only the faces around
+  /// its removed vertex (renamed corners) and its two removed faces, whose vertices are all
+  /// neighbours of its ends, so stale, and recomputed at the end of the round (the holders of
+  /// refused collapses right away); no other collapse of the round touches a face around
+  /// those holders, whose neighbours are never an end of another picked collapse. (Checking
+  /// it cost a sixth of the pick: two cache misses per candidate.)
+  [[nodiscard]] uint32_t edge_slot(uint32_t u) const noexcept {
     const uint32_t e = cslot_[u];
-    if (e != kNone && !fdead_[face_of(e)]) {
-      const uint32_t a = tri_[next_corner(e)], b = tri_[prev_corner(e)];
-      if ((a == u && b == w) || (a == w && b == u)) return e;
-    }
-    uint32_t slot = kNone;
-    for_edges(u, [&](uint32_t x, uint32_t c) {
-      if (x == w) slot = c;
-      return slot == kNone;
-    });
-    return slot;
+    assert(e != kNone && !fdead_[face_of(e)]);
+    assert((tri_[next_corner(e)] == u && tri_[prev_corner(e)] == cother_[u]) ||
+           (tri_[next_corner(e)] == cother_[u] && tri_[prev_corner(e)] == u));
+    return e;
   }
   void clear_skips(uint32_t v) {
     skip_[v] = {kNone, kNone, kNone};
@@ -1005,8 +1004,8 @@ class Simplifier {
   /// Phase 1: the plan and how many faces it moves.
   Verdict prepare(Job& j) const {
     const uint32_t u = j.u, w = j.w;
-    const uint32_t slot = edge_slot(u, w);
-    if (slot == kNone) return Verdict::link;
+    assert(w == cother_[u]);
+    const uint32_t slot = edge_slot(u);
     j.plan = plan_edge(u, w, opp_[slot] == kNone);
     const Plan& pl = j.plan;
     if (pl.survivor == kNone) return Verdict::link;
@@ -1503,8 +1502,7 @@ class Simplifier {
         if (c > error_goal && removing > goal / 6 && removing < goal) break;
         const uint32_t w = cother_[u];
         if (touch_[u] == round || touch_[w] == round) continue;
-        const uint32_t slot = edge_slot(u, w);
-        if (slot == kNone) continue;
+        const uint32_t slot = edge_slot(u);
         const uint32_t a = tri_[slot], o = opp_[slot], b = o == kNone ? kNone : tri_[o];
         if (apex_[a] == round || (b != kNone && apex_[b] == round)) continue;
         apex_[a] = round;
