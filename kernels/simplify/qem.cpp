@@ -874,7 +874,7 @@ class Simplifier {
     if (!j.sv_star || fkey_.empty()) return false;
     const uint32_t sheet = fkey_[face_of(j.e0)] >> 6;
     if (sheet >= kNoSheet) return false;
-    const uint32_t want = (j.sv_cert & kCertPositive ? 1u : 8u) << (j.sv_cert & 3);
+    const uint32_t want = facing_of(j.sv_cert);
     return for_query_cells(j.reach, [&](std::size_t c, const uint32_t*) {
       const uint32_t key = gcell_[c];
       return key == kEmptyCell || ((key >> 6) == sheet && (key & want) != 0);
@@ -1167,8 +1167,10 @@ class Simplifier {
   /// the certificate's strict orientation. (Each collapse replaces a stretch of x's link by a
   /// new one with the same ends; with every face positive the angles swept before and after are
   /// equal modulo 2 pi and both below 2 pi, so the link still winds once.)
+  /// The facing() bit of a face that keeps certificate `cert`: its sign along its axis.
+  static uint32_t facing_of(uint8_t cert) noexcept { return ((cert & kCertPositive) ? 1u : 8u) << (cert & 3); }
   bool keeps(uint32_t x, uint8_t cert, const Job& j) const {
-    const uint32_t want = ((cert & kCertPositive) ? 1u : 8u) << (cert & 3);
+    const uint32_t want = facing_of(cert);
     const NewFace* mine = mf_.data() + j.moved_offset;
     for (uint32_t i = 0; i < j.moved; ++i) {
       const NewFace& f = mine[i];
@@ -1421,8 +1423,9 @@ class Simplifier {
     });
   }
   /// Then the moved faces' boxes and keys for the next round's grid, and the certificates.
+  /// Still in the apply pass: the grid and the certificates are not read there, and the moved
+  /// faces and the survivor are this collapse's alone.
   void refresh_boxes_and_certificates(const Job& j) {
-    const uint32_t sv = j.plan.survivor;
     const NewFace* mine = mf_.data() + j.moved_offset;
     if (!gbox_.empty())
       for (uint32_t k = 0; k < j.moved; ++k) gbox_[mine[k].id] = mine[k].box;
@@ -1430,13 +1433,17 @@ class Simplifier {
       for (uint32_t k = 0; k < j.moved; ++k) fkey_[mine[k].id] = (fkey_[mine[k].id] & ~63u) | mine[k].facing;
     // Star certificates: the survivor's new star was tested; a neighbour's stays valid only if
     // every collapse that changed its star kept it (others clear it; clearing is order-free).
+    // Every moved face holds the survivor, so its other corners are the neighbours whose stars
+    // change; each face is looked at once (keeps() per neighbour looked at all of them).
+    const uint32_t sv = j.plan.survivor;
     cert_[sv] = j.sv_cert;
-    for_edges(sv, [&](uint32_t x, uint32_t) {
-      std::atomic_ref<uint8_t> slot(cert_[x]);
-      const uint8_t c = slot.load(std::memory_order_relaxed);
-      if (c != 0 && !keeps(x, c, j)) slot.store(0, std::memory_order_relaxed);
-      return true;
-    });
+    for (uint32_t k = 0; k < j.moved; ++k)
+      for (const uint32_t x : mine[k].v) {
+        if (x == sv) continue;
+        std::atomic_ref<uint8_t> slot(cert_[x]);
+        const uint8_t c = slot.load(std::memory_order_relaxed);
+        if (c != 0 && !(mine[k].facing & facing_of(c))) slot.store(0, std::memory_order_relaxed);
+      }
   }
 
   // ---- rounds ----
@@ -1614,9 +1621,7 @@ class Simplifier {
         if (jobs[i].verdict != Verdict::ok) return;
         apply(jobs[i]);
         refresh_costs(jobs[i], round);
-      });
-      for_jobs(64, [&](uint32_t i) {
-        if (jobs[i].verdict == Verdict::ok) refresh_boxes_and_certificates(jobs[i]);
+        refresh_boxes_and_certificates(jobs[i]);
       });
       // The stale candidates, in vertex order, with no atomics (the per-collapse refresh this
       // replaced counted the survivors next to each neighbour to spare some of them and
