@@ -5,6 +5,7 @@
 
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_group.h>
 
 #include <algorithm>
 #include <array>
@@ -660,7 +661,10 @@ class Simplifier {
   /// but the cells stay contiguous, sized to the current faces and free of superseded entries:
   /// appending each round's entries to per-cell lists instead left half of every query's scan
   /// in scattered, mostly stale list nodes.
-  void build_grid(std::span<Job> jobs) {
+  /// Part one, run while the round's collapses are picked (it reads only the mesh as the last
+  /// round left it, which the pick does not change, and the pick reads none of the grid): the
+  /// live faces, the cells and, with proofs, the live faces' keys.
+  void build_grid_live() {
     Big<FBox>& box = gbox_;
     // The live faces, in id order (dropping the dead ones costs a pass over the live ones only).
     if (!box.empty()) {
@@ -692,7 +696,6 @@ class Simplifier {
         gext_[k] = std::max(0.0, static_cast<double>(all.hi[k]) - static_cast<double>(all.lo[k]));
       }
     }
-    const std::size_t nlive = live_.size();
     const double faces = static_cast<double>(std::max<std::size_t>(alive_faces_, 1));
     const double vol = std::max(gext_[0], 1e-9) * std::max(gext_[1], 1e-9) * std::max(gext_[2], 1e-9);
     // Cells of about 3 edge lengths (measured best between 1 and 6 with entries in every cell a
@@ -709,6 +712,46 @@ class Simplifier {
     gmargin_ = static_cast<float>((kNarrow + 0.05) * h);
     gstart_.resize(cells + 1);
     gcursor_.resize(cells);
+    if (fkey_.empty()) return;
+    gcell_.resize(cells);
+    gneed_.resize(cells);
+    parallel_blocks(cells, 65536, [&](std::size_t lo, std::size_t hi) {
+      std::fill(gcell_.begin() + static_cast<std::ptrdiff_t>(lo), gcell_.begin() + static_cast<std::ptrdiff_t>(hi), kEmptyCell);
+      std::fill(gneed_.begin() + static_cast<std::ptrdiff_t>(lo), gneed_.begin() + static_cast<std::ptrdiff_t>(hi), uint8_t{0});
+    });
+    ghome_.resize(nf_);
+    parallel_blocks(live_.size(), kGrain, [&](std::size_t lo, std::size_t hi) {
+      for (std::size_t i = lo; i < hi; ++i) {
+        const uint32_t f = live_[i];
+        ghome_[f] = stamp_face(box[f], fkey_[f]);
+      }
+    });
+  }
+  /// A cell's key joined with key k (by compare-and-swap: the join is order-free).
+  void stamp(std::size_t c, uint32_t k) noexcept {
+    std::atomic_ref<uint32_t> cell(gcell_[c]);
+    uint32_t old = cell.load(std::memory_order_relaxed);
+    for (;;) {
+      const uint32_t now = join_keys(old, k);
+      if (now == old || cell.compare_exchange_weak(old, now, std::memory_order_relaxed)) break;
+    }
+  }
+  /// Key k stamped on the cells a face with box b has entries in; returns its one cell, or
+  /// kWideHome.
+  uint32_t stamp_face(const FBox& b, uint32_t k) noexcept {
+    if (narrow(b)) {
+      const auto c = static_cast<uint32_t>(home_cell(b));
+      stamp(c, k);
+      return c;
+    }
+    for_cells(b, [&](std::size_t c, const uint32_t*) { stamp(c, k); });
+    return kWideHome;
+  }
+  /// Part two, once the collapses are checked: the pending faces' keys, the proofs, and the
+  /// entries (with proofs, only in the cells the queries of the unproved collapses scan).
+  void build_grid(std::span<Job> jobs) {
+    const Big<FBox>& box = gbox_;
+    const std::size_t nlive = live_.size(), cells = gstart_.size() - 1;
     const auto pending = [&](auto&& f) {
       parallel_blocks(jobs.size(), 256, [&](std::size_t lo, std::size_t hi) {
         for (std::size_t q = lo; q < hi; ++q) {
@@ -725,37 +768,6 @@ class Simplifier {
     const bool proofs = !fkey_.empty();
     bool any_needed = !proofs;
     if (proofs) {
-      gcell_.resize(cells);
-      gneed_.resize(cells);
-      parallel_blocks(cells, 65536, [&](std::size_t lo, std::size_t hi) {
-        std::fill(gcell_.begin() + static_cast<std::ptrdiff_t>(lo), gcell_.begin() + static_cast<std::ptrdiff_t>(hi), kEmptyCell);
-        std::fill(gneed_.begin() + static_cast<std::ptrdiff_t>(lo), gneed_.begin() + static_cast<std::ptrdiff_t>(hi), uint8_t{0});
-      });
-      const auto stamp = [&](std::size_t c, uint32_t k) {
-        std::atomic_ref<uint32_t> cell(gcell_[c]);
-        uint32_t old = cell.load(std::memory_order_relaxed);
-        for (;;) {
-          const uint32_t now = join_keys(old, k);
-          if (now == old || cell.compare_exchange_weak(old, now, std::memory_order_relaxed)) break;
-        }
-      };
-      // Returns the face's one cell, or kWideHome.
-      const auto stamp_face = [&](const FBox& b, uint32_t k) -> uint32_t {
-        if (narrow(b)) {
-          const auto c = static_cast<uint32_t>(home_cell(b));
-          stamp(c, k);
-          return c;
-        }
-        for_cells(b, [&](std::size_t c, const uint32_t*) { stamp(c, k); });
-        return kWideHome;
-      };
-      ghome_.resize(nf_);
-      parallel_blocks(nlive, kGrain, [&](std::size_t lo, std::size_t hi) {
-        for (std::size_t i = lo; i < hi; ++i) {
-          const uint32_t f = live_[i];
-          ghome_[f] = stamp_face(box[f], fkey_[f]);
-        }
-      });
       mhome_.resize(mf_.size());
       pending([&](uint32_t, uint32_t m) { mhome_[m] = stamp_face(mf_[m].box, (fkey_[mf_[m].id] & ~63u) | mf_[m].facing); });
       std::atomic<bool> unproved{false};
@@ -1499,6 +1511,9 @@ class Simplifier {
       // picks are refused, and the valid ones past the goal are only deferred (see below), so
       // the last faces do not take a round each.
       const std::size_t pick_goal = goal + std::max<std::size_t>(goal, 1024);
+      // Meanwhile the other threads start the round's grid (the serial pick left them idle).
+      tbb::task_group live_grid;
+      if (si) live_grid.run([this] { build_grid_live(); });
       picked_.clear();
       std::size_t removing = 0;
       for (const auto& [key, u] : order) {
@@ -1522,6 +1537,9 @@ class Simplifier {
         removing += o == kNone ? 1 : 2;
       }
       time_select_ += seconds_since(t);
+      t = Clock::now();
+      live_grid.wait();
+      time_grid_ += seconds_since(t);
       if (picked_.empty()) break;
 
       // Check in parallel against the mesh as it is: plans, local rules, self-intersections.
