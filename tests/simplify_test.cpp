@@ -487,6 +487,39 @@ TEST(Simplify, TheOneSheetProofGivesTheVerdictsOfTheTestsOnRealData) {
   EXPECT_GT(r.with.stats.one_sheet_proofs, r.with.stats.collapses / 4);
 }
 
+// The kernel with and without compaction (renumbering the live vertices and faces densely):
+// the same collapses, so the same bits, the input-to-output vertex map included.
+void expect_compaction_changes_no_bit(const Mesh& m, std::size_t faces, const std::vector<uint8_t>& locked) {
+  kernels::QemParams p;
+  p.target_faces = faces;
+  const kernels::QemResult with = kernels::simplify_qem(view(m), locked, p);
+  p.compact = false;
+  const kernels::QemResult without = kernels::simplify_qem(view(m), locked, p);
+  EXPECT_GT(with.stats.compactions, 0u);
+  EXPECT_EQ(without.stats.compactions, 0u);
+  EXPECT_TRUE(with.x == without.x && with.y == without.y && with.z == without.z);
+  EXPECT_EQ(with.tri, without.tri);
+  EXPECT_EQ(with.vertex_map, without.vertex_map);
+  EXPECT_EQ(with.stats.collapses, without.stats.collapses);
+  EXPECT_EQ(with.stats.refused_link + with.stats.refused_flip + with.stats.refused_quality,
+            without.stats.refused_link + without.stats.refused_flip + without.stats.refused_quality);
+  EXPECT_EQ(with.stats.rounds, without.stats.rounds);
+}
+
+TEST(Simplify, CompactionChangesNoBit) {
+  const Mesh m = orebody(60000, 5);
+  expect_compaction_changes_no_bit(m, 4000, near_lines(m, surface_lines(m.num_faces()), 4.0));
+}
+
+TEST(Simplify, CompactionChangesNoBitOnRealData) {
+  // The Babbitt wireframe as it comes (borders, non-manifold edges, several components: frozen
+  // and border vertices, refused collapses) and an open fault surface (long borders).
+  const Mesh babbitt = io::read_mesh(test::data_path("real/Mpz.stl"));
+  expect_compaction_changes_no_bit(babbitt, babbitt.num_faces() / 5, std::vector<uint8_t>(babbitt.num_vertices(), 0));
+  const Mesh fault = io::read_mesh(test::data_path("real/PNRA-SJFZ-SBRN-Rialto_Colton_fault-CFM4_native.ts"));
+  expect_compaction_changes_no_bit(fault, fault.num_faces() / 8, std::vector<uint8_t>(fault.num_vertices(), 0));
+}
+
 TEST(Simplify, NoOneSheetProofOnASelfIntersectingComponent) {
   // One vertex of the top pushed down through the bottom: the lens is no longer embedded, so
   // faces facing one way near a collapse prove nothing (a sheet may then cross itself).

@@ -14,9 +14,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstddef>
 #include <cstring>
 #include <numbers>
 #include <tuple>
+#include <type_traits>
 #include <utility>
 
 #include "kernels/core/huge_page_allocator.hpp"
@@ -401,6 +403,7 @@ class Simplifier {
       }
     });
     for (std::size_t v = 0; v < nv_; ++v) {
+      if (!(vflag_[v] & kRemoved)) ++alive_vertices_;
       area3_ += q_[v].w;  // each face's area three times
       if ((vflag_[v] & kFrozen) && !(vflag_[v] & kLocked)) ++stats_.frozen_vertices;
       if (vflag_[v] & kLocked) ++stats_.locked_vertices;
@@ -1652,6 +1655,9 @@ class Simplifier {
           }
       });
       stats_.collapses += kept;
+      alive_vertices_ -= kept;
+      // Dense again when most vertex slots are dead (and another round will run).
+      if (params_.compact && 2 * alive_vertices_ < nv_ && (no_target_ || alive_faces_ > target_)) compact();
       time_apply_ += seconds_since(t);
     }
     // Vertices held back by the error bound.
@@ -1660,6 +1666,108 @@ class Simplifier {
       const float c = ccost_[v];
       if (c < kInfF && bound2_ < kInf && c > static_cast<float>(bound2_)) ++stats_.refused_error;
     }
+  }
+
+  /// The vertex that x was collapsed into, through every collapse since the last compaction.
+  [[nodiscard]] uint32_t root(uint32_t x) const noexcept {
+    for (std::size_t steps = 0; parent_[x] != x && steps < nv_; ++steps) x = parent_[x];
+    return x;
+  }
+
+  // ---- compaction: the live vertices and faces renumbered densely, in their order ----
+  // Every rule that compares ids (ties in the rank and the candidates, the survivor of an
+  // edge, the vertex order of the jobs, the output's order) sees the same order, so the
+  // collapses and the output are the same bits; only the scattered reads of the later rounds
+  // hit fewer cache lines (per collapse they cost twice those of a fresh mesh of the same size).
+
+  /// a[map[i] * group + k] = f(a[i * group + k]) for the kept i (map[i] <= i), then a cut to
+  /// n_new: through one scratch buffer reused by every array (written in parallel, then copied
+  /// back), so no fresh pages. Empty arrays (features not in use) stay empty.
+  template <class Arr, class F>
+  void gather(Arr& a, std::span<const uint32_t> map, std::size_t group, std::size_t n_new, F&& f) {
+    using T = typename Arr::value_type;
+    static_assert(std::is_trivially_copyable_v<T>);
+    if (a.empty()) return;
+    if (ctmp_.size() < n_new * sizeof(T)) ctmp_.resize(n_new * sizeof(T));
+    T* tmp = reinterpret_cast<T*>(ctmp_.data());
+    parallel_blocks(map.size(), kGrain, [&](std::size_t lo, std::size_t hi) {
+      for (std::size_t i = lo; i < hi; ++i) {
+        if (map[i] == kNone) continue;
+        for (std::size_t k = 0; k < group; ++k) tmp[map[i] * group + k] = f(a[i * group + k]);
+      }
+    });
+    parallel_blocks(n_new, kGrain * 4, [&](std::size_t lo, std::size_t hi) {
+      std::copy(tmp + lo, tmp + hi, a.data() + lo);
+    });
+    a.resize(n_new);
+  }
+  void compact() {
+    std::vector<uint32_t, HugePageNoInitAllocator<uint32_t>> vmap(nv_), fmap(nf_);
+    const auto nv = static_cast<uint32_t>(parallel_ranks(nv_, [&](std::size_t v) { return !(vflag_[v] & kRemoved); }, vmap, kNone));
+    const auto nf = static_cast<uint32_t>(parallel_ranks(nf_, [&](std::size_t f) { return fdead_[f] == 0; }, fmap, kNone));
+    // Each input vertex's place: the live vertex it is or went into, renumbered.
+    if (orig_.empty()) {
+      orig_.resize(nv_);
+      parallel_blocks(nv_, kGrain, [&](std::size_t lo, std::size_t hi) {
+        for (std::size_t v = lo; v < hi; ++v) orig_[v] = vmap[root(static_cast<uint32_t>(v))];
+      });
+    } else {
+      parallel_blocks(orig_.size(), kGrain, [&](std::size_t lo, std::size_t hi) {
+        for (std::size_t v = lo; v < hi; ++v)
+          if (orig_[v] != kNone) orig_[v] = vmap[root(orig_[v])];
+      });
+    }
+    const auto vid = [&](uint32_t v) { return v == kNone ? kNone : vmap[v]; };
+    const auto corner = [&](uint32_t c) {
+      return c == kNone || fmap[c / 3] == kNone ? kNone : 3 * fmap[c / 3] + c % 3;
+    };
+    const auto same = [](auto x) { return x; };
+    const std::span<const uint32_t> vm(vmap.data(), nv_), fm(fmap.data(), nf_);
+    // Per vertex.
+    gather(x_, vm, 1, nv, same);
+    gather(y_, vm, 1, nv, same);
+    gather(z_, vm, 1, nv, same);
+    gather(deg_, vm, 1, nv, same);
+    gather(vcorner_, vm, 1, nv, corner);
+    gather(vflag_, vm, 1, nv, same);
+    gather(blocked_, vm, 1, nv, same);
+    gather(cert_, vm, 1, nv, same);
+    gather(q_, vm, 1, nv, same);
+    gather(ccost_, vm, 1, nv, same);
+    gather(cother_, vm, 1, nv, vid);
+    gather(cslot_, vm, 1, nv, corner);
+    gather(touch_, vm, 1, nv, same);
+    gather(apex_, vm, 1, nv, same);
+    gather(stale_, vm, 1, nv, same);
+    // Skips name live vertices only: a vertex with skips whose neighbour goes is next to the
+    // survivor, so stale, and its skips are cleared.
+    gather(skip_, vm, 1, nv, [&](std::array<uint32_t, 3> sk) {
+      for (auto& w : sk) {
+        assert(w == kNone || vmap[w] != kNone);
+        w = vid(w);
+      }
+      return sk;
+    });
+    parent_.resize(nv);
+    parallel_blocks(nv, kGrain, [&](std::size_t lo, std::size_t hi) {
+      for (std::size_t v = lo; v < hi; ++v) parent_[v] = static_cast<uint32_t>(v);
+    });
+    // Per corner and per face.
+    gather(tri_, fm, 3, 3 * std::size_t{nf}, vid);
+    gather(opp_, fm, 3, 3 * std::size_t{nf}, corner);
+    gather(ecost_, fm, 3, 3 * std::size_t{nf}, same);
+    gather(fkey_, fm, 1, nf, same);
+    gather(gbox_, fm, 1, nf, same);
+    fdead_.assign(nf, 0);
+    if (!live_.empty()) {
+      live_.resize(nf);
+      parallel_blocks(nf, kGrain, [&](std::size_t lo, std::size_t hi) {
+        for (std::size_t f = lo; f < hi; ++f) live_[f] = static_cast<uint32_t>(f);
+      });
+    }
+    nv_ = nv;
+    nf_ = nf;
+    ++stats_.compactions;
   }
 
   QemResult output() {
@@ -1685,12 +1793,13 @@ class Simplifier {
       if (fdead_[f]) continue;
       for (int k = 0; k < 3; ++k) out.tri.push_back(newid[tri_[3 * f + static_cast<std::size_t>(k)]]);
     }
-    out.vertex_map.resize(nv_);
-    parallel_blocks(nv_, kGrain, [&](std::size_t lo, std::size_t hi) {
+    // Each input vertex through the compactions (orig_), then along the collapses since.
+    const std::size_t nin = orig_.empty() ? nv_ : orig_.size();
+    out.vertex_map.resize(nin);
+    parallel_blocks(nin, kGrain, [&](std::size_t lo, std::size_t hi) {
       for (std::size_t v = lo; v < hi; ++v) {
-        auto x = static_cast<uint32_t>(v);
-        for (std::size_t steps = 0; parent_[x] != x && steps < nv_; ++steps) x = parent_[x];
-        out.vertex_map[v] = newid[x];
+        const uint32_t x = orig_.empty() ? static_cast<uint32_t>(v) : orig_[v];
+        out.vertex_map[v] = x == kNone ? kNone : newid[root(x)];
       }
     });
     stats_.output_vertices = n;
@@ -1721,6 +1830,10 @@ class Simplifier {
   State<float> ecost_, ccost_;
   State<uint32_t> cother_, cslot_, parent_, touch_, apex_, stale_;
   State<std::array<uint32_t, 3>> skip_;
+  std::size_t alive_vertices_ = 0;
+  // Per input vertex once compacted (empty before): the live vertex it is or went into.
+  State<uint32_t> orig_;
+  std::vector<std::byte, HugePageNoInitAllocator<std::byte>> ctmp_;  // the compaction's scratch
   // The round's buffers, each a few megabytes in the first rounds at 1M faces: on huge pages
   // (the project's VM takes ~12 us per 4 KiB first-touch fault).
   std::vector<uint32_t, HugePageNoInitAllocator<uint32_t>> renamed_;  // the round's renamed corners, per job

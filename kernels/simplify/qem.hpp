@@ -64,7 +64,11 @@
 // its new star projects on, which the new star cannot cross; the verdict is the one the tests
 // would give (a component with a border, a defect or a self-intersection of its own, checked
 // once at setup, is never proved so). Refused vertices try
-// their next-cheapest edge (up to three) until their neighbourhood changes.
+// their next-cheapest edge (up to three) until their neighbourhood changes. The serial pick
+// leaves the other threads idle, so they meanwhile start the round's grid (the live faces and
+// their keys). When fewer than half the vertex slots are live, the live vertices and faces are
+// renumbered densely in their order (every rule that compares ids sees the same order, so the
+// output is the same bits): the later rounds' scattered reads then hit fewer cache lines.
 //
 // Mine coordinates: quadrics and costs work relative to the bounding-box centre in double; the
 // exact tests and the outputs use world coordinates (new positions are rounded once).
@@ -103,6 +107,10 @@ struct QemParams {
   /// Spare collapses the grid test where the one-sheet proof holds (see qem.cpp); the verdicts,
   /// and so the output, are the same bits either way (off: for tests and measurements).
   bool one_sheet_proof = true;
+  /// Renumbers the live vertices and faces densely (in their order) when fewer than half the
+  /// vertex slots are live, so the later rounds' scattered reads hit fewer cache lines; the
+  /// output is the same bits either way (off: for tests and measurements).
+  bool compact = true;
   std::size_t max_rounds = 10000;
   /// When set and raised, the kernel stops at the next round and reports cancelled = true.
   const std::atomic<bool>* cancel = nullptr;
@@ -118,6 +126,7 @@ struct QemStats {
   std::size_t refused_error = 0;        ///< vertices whose cheapest collapse exceeds max_error at the end
   std::size_t rounds = 0;
   std::size_t one_sheet_proofs = 0;     ///< collapses proved free of self-intersections without the grid test
+  std::size_t compactions = 0;          ///< times the live vertices and faces were renumbered densely
   double max_error = 0;                 ///< largest sqrt(E) of the collapses kept, model units
   bool cancelled = false;
   double seconds_setup = 0, seconds_rounds = 0, seconds_output = 0;
