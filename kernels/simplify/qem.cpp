@@ -14,7 +14,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstddef>
 #include <cstring>
 #include <numbers>
 #include <tuple>
@@ -1680,25 +1679,19 @@ class Simplifier {
   // collapses and the output are the same bits; only the scattered reads of the later rounds
   // hit fewer cache lines (per collapse they cost twice those of a fresh mesh of the same size).
 
-  /// a[map[i] * group + k] = f(a[i * group + k]) for the kept i (map[i] <= i), then a cut to
-  /// n_new: through one scratch buffer reused by every array (written in parallel, then copied
-  /// back), so no fresh pages. Empty arrays (features not in use) stay empty.
+  /// a[map[i] * group + k] = f(a[i * group + k]) for the kept i, then a cut to n_new: in place,
+  /// in increasing i (map[i] <= i, so nothing is overwritten before it is read), one streaming
+  /// pass; the arrays go in parallel with each other (a scratch copy per array, in parallel
+  /// over elements, moved every byte twice and took 50-60 ms at 1M faces). Empty arrays
+  /// (features not in use) stay empty.
   template <class Arr, class F>
-  void gather(Arr& a, std::span<const uint32_t> map, std::size_t group, std::size_t n_new, F&& f) {
-    using T = typename Arr::value_type;
-    static_assert(std::is_trivially_copyable_v<T>);
+  static void gather(Arr& a, std::span<const uint32_t> map, std::size_t group, std::size_t n_new, F f) {
     if (a.empty()) return;
-    if (ctmp_.size() < n_new * sizeof(T)) ctmp_.resize(n_new * sizeof(T));
-    T* tmp = reinterpret_cast<T*>(ctmp_.data());
-    parallel_blocks(map.size(), kGrain, [&](std::size_t lo, std::size_t hi) {
-      for (std::size_t i = lo; i < hi; ++i) {
-        if (map[i] == kNone) continue;
-        for (std::size_t k = 0; k < group; ++k) tmp[map[i] * group + k] = f(a[i * group + k]);
-      }
-    });
-    parallel_blocks(n_new, kGrain * 4, [&](std::size_t lo, std::size_t hi) {
-      std::copy(tmp + lo, tmp + hi, a.data() + lo);
-    });
+    for (std::size_t i = 0; i < map.size(); ++i) {
+      const uint32_t m = map[i];
+      if (m == kNone) continue;
+      for (std::size_t k = 0; k < group; ++k) a[m * group + k] = f(a[i * group + k]);
+    }
     a.resize(n_new);
   }
   void compact() {
@@ -1723,41 +1716,45 @@ class Simplifier {
     };
     const auto same = [](auto x) { return x; };
     const std::span<const uint32_t> vm(vmap.data(), nv_), fm(fmap.data(), nf_);
-    // Per vertex.
-    gather(x_, vm, 1, nv, same);
-    gather(y_, vm, 1, nv, same);
-    gather(z_, vm, 1, nv, same);
-    gather(deg_, vm, 1, nv, same);
-    gather(vcorner_, vm, 1, nv, corner);
-    gather(vflag_, vm, 1, nv, same);
-    gather(blocked_, vm, 1, nv, same);
-    gather(cert_, vm, 1, nv, same);
-    gather(q_, vm, 1, nv, same);
-    gather(ccost_, vm, 1, nv, same);
-    gather(cother_, vm, 1, nv, vid);
-    gather(cslot_, vm, 1, nv, corner);
-    gather(touch_, vm, 1, nv, same);
-    gather(apex_, vm, 1, nv, same);
-    gather(stale_, vm, 1, nv, same);
+    tbb::task_group arrays;
+    const auto per_vertex = [&](auto& a, auto f) { arrays.run([&a, f, vm, nv] { gather(a, vm, 1, nv, f); }); };
+    const auto per_face = [&](auto& a, std::size_t group, auto f) {
+      arrays.run([&a, f, fm, group, nf] { gather(a, fm, group, group * nf, f); });
+    };
+    per_vertex(q_, same);  // the largest first
+    per_face(tri_, 3, vid);
+    per_face(opp_, 3, corner);
+    per_face(ecost_, 3, same);
+    per_face(gbox_, 1, same);
+    per_face(fkey_, 1, same);
+    per_vertex(x_, same);
+    per_vertex(y_, same);
+    per_vertex(z_, same);
+    per_vertex(deg_, same);
+    per_vertex(vcorner_, corner);
+    per_vertex(vflag_, same);
+    per_vertex(blocked_, same);
+    per_vertex(cert_, same);
+    per_vertex(ccost_, same);
+    per_vertex(cother_, vid);
+    per_vertex(cslot_, corner);
+    per_vertex(touch_, same);
+    per_vertex(apex_, same);
+    per_vertex(stale_, same);
     // Skips name live vertices only: a vertex with skips whose neighbour goes is next to the
     // survivor, so stale, and its skips are cleared.
-    gather(skip_, vm, 1, nv, [&](std::array<uint32_t, 3> sk) {
+    per_vertex(skip_, [vid, &vmap](std::array<uint32_t, 3> sk) {
       for (auto& w : sk) {
         assert(w == kNone || vmap[w] != kNone);
         w = vid(w);
       }
       return sk;
     });
+    arrays.wait();
     parent_.resize(nv);
     parallel_blocks(nv, kGrain, [&](std::size_t lo, std::size_t hi) {
       for (std::size_t v = lo; v < hi; ++v) parent_[v] = static_cast<uint32_t>(v);
     });
-    // Per corner and per face.
-    gather(tri_, fm, 3, 3 * std::size_t{nf}, vid);
-    gather(opp_, fm, 3, 3 * std::size_t{nf}, corner);
-    gather(ecost_, fm, 3, 3 * std::size_t{nf}, same);
-    gather(fkey_, fm, 1, nf, same);
-    gather(gbox_, fm, 1, nf, same);
     fdead_.assign(nf, 0);
     if (!live_.empty()) {
       live_.resize(nf);
@@ -1833,7 +1830,6 @@ class Simplifier {
   std::size_t alive_vertices_ = 0;
   // Per input vertex once compacted (empty before): the live vertex it is or went into.
   State<uint32_t> orig_;
-  std::vector<std::byte, HugePageNoInitAllocator<std::byte>> ctmp_;  // the compaction's scratch
   // The round's buffers, each a few megabytes in the first rounds at 1M faces: on huge pages
   // (the project's VM takes ~12 us per 4 KiB first-touch fault).
   std::vector<uint32_t, HugePageNoInitAllocator<uint32_t>> renamed_;  // the round's renamed corners, per job
