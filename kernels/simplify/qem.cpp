@@ -305,7 +305,10 @@ class Simplifier {
     }
     const VertexCorners& vc = topo ? *topo->vertex_corners : own_vc;
     const CornerTable& ct = topo ? *topo->corner_table : own_ct;
-    if (topo) {
+    if (topo && topo->spent == topo->corner_table) {
+      opp_ = std::move(topo->spent->opp);  // 14 MB at 1M faces not copied
+      vcorner_ = std::move(topo->spent->vcorner);
+    } else if (topo) {
       opp_ = ct.opp;
       vcorner_ = ct.vcorner;
     } else {
@@ -1866,7 +1869,8 @@ QemResult simplify_qem(const MeshView& mesh, std::span<const uint8_t> locked, co
   assert(locked.empty() || locked.size() == mesh.num_vertices());
   assert(mesh.num_faces() < (std::size_t{1} << 27));
   assert(!topology || (topology->corner_table && topology->vertex_corners &&
-                       topology->corner_table->opp.size() == mesh.tri.size()));
+                       topology->corner_table->opp.size() == mesh.tri.size() &&
+                       (!topology->spent || topology->spent == topology->corner_table)));
   Simplifier s(mesh, locked, params, topology);
   return s.run();
 }

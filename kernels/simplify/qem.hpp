@@ -145,10 +145,12 @@ struct QemResult {
 };
 
 /// Connectivity of the input that a caller already has (both built from mesh.tri), so the
-/// kernel does not build it again. The kernel copies what it patches.
+/// kernel does not build it again. The kernel copies what it patches, or, given `spent` (the
+/// same table, which the caller no longer needs), moves its opp and vcorner arrays out.
 struct QemTopology {
   const CornerTable* corner_table = nullptr;
   const VertexCorners* vertex_corners = nullptr;
+  CornerTable* spent = nullptr;
 };
 
 /// Simplifies `mesh` (world coordinates) by constrained edge collapses. `locked` is empty or has
