@@ -1180,12 +1180,12 @@ class Simplifier {
     slot.store(v, std::memory_order_relaxed);
     return v;
   }
+  /// The facing() bit of a face that keeps certificate `cert`: its sign along its axis.
+  static uint32_t facing_of(uint8_t cert) noexcept { return ((cert & kCertPositive) ? 1u : 8u) << (cert & 3); }
   /// Whether collapse j keeps a star of x certified by `cert` embedded: its moved faces at x keep
   /// the certificate's strict orientation. (Each collapse replaces a stretch of x's link by a
   /// new one with the same ends; with every face positive the angles swept before and after are
   /// equal modulo 2 pi and both below 2 pi, so the link still winds once.)
-  /// The facing() bit of a face that keeps certificate `cert`: its sign along its axis.
-  static uint32_t facing_of(uint8_t cert) noexcept { return ((cert & kCertPositive) ? 1u : 8u) << (cert & 3); }
   bool keeps(uint32_t x, uint8_t cert, const Job& j) const {
     const uint32_t want = facing_of(cert);
     const NewFace* mine = mf_.data() + j.moved_offset;
@@ -1746,10 +1746,11 @@ class Simplifier {
     per_vertex(stale_, same);
     // Skips name live vertices only: a vertex with skips whose neighbour goes is next to the
     // survivor, so stale, and its skips are cleared.
-    per_vertex(skip_, [vid, &vmap](std::array<uint32_t, 3> sk) {
+    per_vertex(skip_, [vid](std::array<uint32_t, 3> sk) {
       for (auto& w : sk) {
-        assert(w == kNone || vmap[w] != kNone);
+        [[maybe_unused]] const uint32_t was = w;
         w = vid(w);
+        assert(was == kNone || w != kNone);
       }
       return sk;
     });
