@@ -218,6 +218,8 @@ struct Job {
   uint32_t rank = 0;          // its place in the round's pick order
 };
 
+static_assert(std::is_trivially_destructible_v<Job>);  // kept in raw room (Simplifier::planned_)
+
 // A face as it will be after a collapse (48 bytes: the round's buffer of them is tens of
 // megabytes). Its corners are where they are now, but the survivor's, which is at the job's p
 // (points_of).
@@ -426,6 +428,12 @@ class Simplifier {
     });
     stats_.seconds_setup = seconds_since(t0);
   }
+
+  ~Simplifier() {
+    if (planned_) HugePageAllocator<Job>().deallocate(planned_, planned_cap_);
+  }
+  Simplifier(const Simplifier&) = delete;
+  Simplifier& operator=(const Simplifier&) = delete;
 
   QemResult run() {
     const auto t0 = Clock::now();
@@ -1516,10 +1524,33 @@ class Simplifier {
       // picks are refused, and the valid ones past the goal are only deferred (see below), so
       // the last faces do not take a round each.
       const std::size_t pick_goal = goal + std::max<std::size_t>(goal, 1024);
-      // Meanwhile the other threads start the round's grid (the serial pick left them idle).
-      tbb::task_group live_grid;
-      if (si) live_grid.run([this] { build_grid_live(); });
+      // Meanwhile the other threads, which the serial pick leaves idle, start the round's grid
+      // and plan the picked collapses (prepare), a chunk at a time: both read only the mesh as
+      // the last round left it, which the pick does not change. The plans land in rank order
+      // (raw room for every candidate: picked_ never reallocates under them).
+      tbb::task_group meanwhile;
+      if (si) meanwhile.run([this] { build_grid_live(); });
       picked_.clear();
+      picked_.reserve(order.size());
+      if (planned_cap_ < order.size()) {
+        if (planned_) HugePageAllocator<Job>().deallocate(planned_, planned_cap_);
+        planned_ = nullptr, planned_cap_ = 0;
+        planned_ = HugePageAllocator<Job>().allocate(order.size());
+        planned_cap_ = order.size();
+      }
+      std::size_t chunk_from = 0;
+      const auto plan_chunk = [&](std::size_t to) {
+        if (to == chunk_from) return;
+        meanwhile.run([this, lo = chunk_from, to] {
+          for (std::size_t i = lo; i < to; ++i) {
+            Job& j = *::new (static_cast<void*>(planned_ + i)) Job{};
+            std::tie(j.u, j.w) = picked_[i];
+            j.rank = static_cast<uint32_t>(i);
+            j.verdict = prepare(j);
+          }
+        });
+        chunk_from = to;
+      };
       std::size_t removing = 0;
       for (const auto& [key, u] : order) {
         if (removing >= pick_goal) break;
@@ -1540,10 +1571,12 @@ class Simplifier {
         for_edges(w, stamp);
         picked_.emplace_back(u, w);
         removing += o == kNone ? 1 : 2;
+        if (picked_.size() - chunk_from == kPlanChunk) plan_chunk(picked_.size());
       }
+      plan_chunk(picked_.size());
       time_select_ += seconds_since(t);
       t = Clock::now();
-      live_grid.wait();
+      meanwhile.wait();
       time_grid_ += seconds_since(t);
       if (picked_.empty()) break;
 
@@ -1552,12 +1585,10 @@ class Simplifier {
       // passes), each keeping its rank; every decision uses the rank order.
       t = Clock::now();
       by_vertex(picked_, vorder);
-      jobs.assign(picked_.size(), Job{});
+      jobs.resize(picked_.size());
       byrank_.resize(picked_.size());
       for (std::size_t k = 0; k < vorder.size(); ++k) {
-        Job& j = jobs[k];
-        std::tie(j.u, j.w) = picked_[vorder[k]];
-        j.rank = vorder[k];
+        jobs[k] = planned_[vorder[k]];
         byrank_[vorder[k]] = static_cast<uint32_t>(k);
       }
       const auto for_jobs = [&](std::size_t grain, auto&& f) {
@@ -1565,7 +1596,6 @@ class Simplifier {
           for (std::size_t k = lo; k < hi; ++k) f(static_cast<uint32_t>(k));
         });
       };
-      for_jobs(64, [&](uint32_t i) { jobs[i].verdict = prepare(jobs[i]); });
       uint32_t moved = 0;
       for (Job& j : jobs) {
         if (j.verdict != Verdict::ok) continue;
@@ -1841,6 +1871,11 @@ class Simplifier {
   // check_local before anything reads it, so it is neither zeroed nor on 4 KiB pages.
   std::vector<NewFace, HugePageNoInitAllocator<NewFace>> mf_;
   std::vector<Job, HugePageAllocator<Job>> jobs_;  // the round's picked collapses (in rank order when picked, then in vertex order)
+  // The round's picks as planned during the pick, in rank order: raw room for every candidate
+  // (a Job is trivially destructible; only the picked ones are written).
+  static constexpr std::size_t kPlanChunk = 512;
+  Job* planned_ = nullptr;
+  std::size_t planned_cap_ = 0;
   std::vector<uint32_t> byrank_;  // the jobs' places in vertex order, in rank order
   std::vector<std::pair<uint32_t, uint32_t>> picked_;  // the round's picks (holder, other end), in rank order
   std::vector<uint32_t> sort_tmp_;

@@ -66,7 +66,7 @@
 // once at setup, is never proved so). Refused vertices try
 // their next-cheapest edge (up to three) until their neighbourhood changes. The serial pick
 // leaves the other threads idle, so they meanwhile start the round's grid (the live faces and
-// their keys). When fewer than half the vertex slots are live, the live vertices and faces are
+// their keys) and plan the picked collapses, a chunk at a time. When fewer than half the vertex slots are live, the live vertices and faces are
 // renumbered densely in their order (every rule that compares ids sees the same order, so the
 // output is the same bits): the later rounds' scattered reads then hit fewer cache lines.
 //
