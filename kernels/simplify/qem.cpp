@@ -1577,7 +1577,7 @@ class Simplifier {
       time_select_ += seconds_since(t);
       t = Clock::now();
       meanwhile.wait();
-      time_grid_ += seconds_since(t);
+      time_grid_ += seconds_since(t);  // what the grid and the plans had left after the pick
       if (picked_.empty()) break;
 
       // Check in parallel against the mesh as it is: plans, local rules, self-intersections.
