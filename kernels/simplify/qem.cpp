@@ -648,17 +648,6 @@ class Simplifier {
     }
     blocked_[v] = 1;
   }
-  /// Edge costs around v and the candidates of v and its neighbours (serial use).
-  void refresh_around(uint32_t v) {
-    for_edges(v, [&](uint32_t, uint32_t e) { return store_edge_cost(e), true; });
-    clear_skips(v);
-    compute_candidate(v);
-    for_edges(v, [&](uint32_t x, uint32_t) {
-      clear_skips(x);
-      compute_candidate(x);
-      return true;
-    });
-  }
 
   [[nodiscard]] FBox face_box(uint32_t f) const noexcept {
     const Vec3d t[3] = {pos(tri_[3 * f]), pos(tri_[3 * f + 1]), pos(tri_[3 * f + 2])};

@@ -9,8 +9,9 @@
 namespace lode::kernels {
 Components connected_components(std::span<const uint32_t> tri, std::size_t num_vertices) {
   const std::size_t nf = tri.size() / 3;
-  // Per-vertex arrays on huge pages, each written whole by a parallel pass: at 1M faces their
-  // ~2,000 first-touch faults on 4 KiB pages cost ~25 ms on the project's VM, as much as the work.
+  // Per-vertex arrays on huge pages, filled by parallel passes (label only at the roots, the
+  // only entries read): at 1M faces their ~2,000 first-touch faults on 4 KiB pages cost ~25 ms
+  // on the project's VM, as much as the work.
   std::vector<uint32_t, HugePageNoInitAllocator<uint32_t>> parent(num_vertices), label(num_vertices);
   std::vector<uint8_t, HugePageNoInitAllocator<uint8_t>> used(num_vertices);
   parallel_blocks(num_vertices, 1 << 16, [&](std::size_t lo, std::size_t hi) {
