@@ -11,7 +11,8 @@
 #   scripts/fuzz.sh NAME SECONDS [ARGS...]    build NAME and fuzz it for SECONDS (ARGS go to libFuzzer)
 #
 # A run uses one worker (-workers=1 -jobs=1; the log is build/fuzz/run/NAME/fuzz-0.log), a
-# 10 s per-input timeout, the seeds of tests/fuzz/corpus/NAME (read only) and a working corpus in
+# 10 s per-input timeout, the seeds of tests/fuzz/corpus/NAME and the real samples of
+# ../shared/data/real (both read only; the project holds no copies of those) and a working corpus in
 # build/fuzz/corpus/NAME (kept between runs). Crashes, timeouts and leaks land in
 # build/fuzz/artifacts/NAME/. It prints libFuzzer's final stats and exits non-zero when the run
 # found something. Reproduce one input: build/fuzz/NAME_fuzz FILE. LODE_FUZZ_NO_BUILD=1: run the
@@ -86,11 +87,13 @@ case "$NAME" in
 esac
 
 SEEDS="$ROOT/tests/fuzz/corpus/$NAME"
+REAL="$(cd "$ROOT/.." && pwd)/shared/data/real"
 WORK="$BUILD/corpus/$NAME"
 RUN="$BUILD/run/$NAME"
 ART="$BUILD/artifacts/$NAME"
 mkdir -p "$WORK" "$RUN" "$ART"
 [ -d "$SEEDS" ] || { echo "fuzz: no seed corpus $SEEDS" >&2; exit 2; }
+[ -d "$REAL" ] || { echo "fuzz: no real samples at $REAL (../shared beside the project)" >&2; exit 2; }
 rm -f "$RUN/fuzz-0.log"
 
 # Symbolized stacks in sanitizer reports; UBSan reports stop the run with a stack.
@@ -103,7 +106,7 @@ export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 echo "fuzz: $NAME for ${SECONDS_TO_RUN}s (log $RUN/fuzz-0.log, artifacts $ART/)"
 set +e
 (cd "$RUN" && "$BUILD/${NAME}_fuzz" -workers=1 -jobs=1 -max_total_time="$SECONDS_TO_RUN" -timeout=10 \
-  -print_final_stats=1 -artifact_prefix="$ART/" "${LIMITS[@]}" "$@" "$WORK" "$SEEDS")
+  -print_final_stats=1 -artifact_prefix="$ART/" "${LIMITS[@]}" "$@" "$WORK" "$SEEDS" "$REAL")
 rc=$?
 set -e
 

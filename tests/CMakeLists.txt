@@ -6,8 +6,13 @@ file(GLOB LODE_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/suppor
 add_library(lode_test_support STATIC ${LODE_TEST_SUPPORT})
 target_include_directories(lode_test_support PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lode_test_support PUBLIC lode_engine GTest::gtest nlohmann_json::nlohmann_json)
+# The real samples belong to other projects: they are read where they are, in ../shared beside the
+# source tree (never copied into it; no_copies_test checks that).
+get_filename_component(LODE_REAL_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data/real" ABSOLUTE)
 target_compile_definitions(lode_test_support PUBLIC
   LODE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  LODE_REAL_DATA_DIR="${LODE_REAL_DATA_DIR}"
+  LODE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   LODE_BINARY="$<TARGET_FILE:lode>")
 
 # One executable per test file, so a failure names its area and files build independently.

@@ -99,7 +99,7 @@ TEST(Check, InvalidMeshIsRejectedWithTheElement) {
 }
 
 TEST(Check, RealCaseronIsValid) {
-  const Mesh m = io::read_mesh(test::data_path("real/caseron.off"));
+  const Mesh m = io::read_mesh(test::real_path("blastsight/caseron.off"));
   const CheckReport r = check(m);
   EXPECT_EQ(r.vertices, 12u);
   EXPECT_EQ(r.faces, 20u);
@@ -112,7 +112,7 @@ TEST(Check, RealCaseronIsValid) {
 }
 
 TEST(Check, RealBabbittDefectsAreReported) {
-  const Mesh m = io::read_mesh(test::data_path("real/Mpz.stl"));
+  const Mesh m = io::read_mesh(test::real_path("babbitt/Mpz.stl"));
   const CheckReport r = check(m);
   EXPECT_EQ(r.faces, 63749u);
   EXPECT_FALSE(r.valid);
@@ -126,14 +126,14 @@ TEST(Check, RealBabbittDefectsAreReported) {
 TEST(CheckCli, ExitCodesAndReport) {
   test::TempDir tmp;
   const auto report = tmp / "caseron.json";
-  auto ok = test::run_lode({"check", "--mesh", test::data_path("real/caseron.off").string(), "--report", report.string()});
+  auto ok = test::run_lode({"check", "--mesh", test::real_path("blastsight/caseron.off").string(), "--report", report.string()});
   EXPECT_EQ(ok.exit_code, 0) << ok.err;
   const auto j = nlohmann::json::parse(test::read_text(report));
   EXPECT_TRUE(j["valid"].get<bool>());
   EXPECT_EQ(j["faces"].get<int>(), 20);
   EXPECT_TRUE(j["timings_s"].contains("total"));
 
-  auto bad = test::run_lode({"check", "--mesh", test::data_path("real/Mpz.stl").string(), "--quiet"});
+  auto bad = test::run_lode({"check", "--mesh", test::real_path("babbitt/Mpz.stl").string(), "--quiet"});
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_TRUE(bad.err.empty()) << bad.err;
 

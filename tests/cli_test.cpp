@@ -10,7 +10,7 @@ using namespace lode;
 
 TEST(ConvertCli, RoundTripsThroughEveryMeshFormat) {
   test::TempDir tmp;
-  const auto src = test::data_path("real/caseron.off");
+  const auto src = test::real_path("blastsight/caseron.off");
   auto a = test::run_lode({"convert", src.string(), (tmp / "c.ply").string()});
   ASSERT_EQ(a.exit_code, 0) << a.err;
   auto b = test::run_lode({"convert", (tmp / "c.ply").string(), (tmp / "c.obj").string(), "--threads", "1"});
@@ -30,10 +30,10 @@ TEST(ConvertCli, BadUsageAndUnknownFormatsExitTwo) {
   EXPECT_EQ(test::run_lode({"nonsense"}).exit_code, 2);
   EXPECT_EQ(test::run_lode({"check"}).exit_code, 2);  // --mesh is required
   EXPECT_EQ(test::run_lode({"check", "--mesh", "x.ply", "--threads", "-3"}).exit_code, 2);
-  auto unknown = test::run_lode({"convert", test::data_path("real/caseron.off").string(), (tmp / "x.xyz").string()});
+  auto unknown = test::run_lode({"convert", test::real_path("blastsight/caseron.off").string(), (tmp / "x.xyz").string()});
   EXPECT_EQ(unknown.exit_code, 2);
   EXPECT_FALSE(std::filesystem::exists(tmp / "x.xyz"));
-  auto missing_dir = test::run_lode({"convert", test::data_path("real/caseron.off").string(), (tmp / "no/such/dir/x.ply").string()});
+  auto missing_dir = test::run_lode({"convert", test::real_path("blastsight/caseron.off").string(), (tmp / "no/such/dir/x.ply").string()});
   EXPECT_EQ(missing_dir.exit_code, 2);
   EXPECT_NE(missing_dir.err.find("no/such/dir"), std::string::npos) << missing_dir.err;
 }
@@ -56,7 +56,7 @@ TEST(GenerateCli, DeterministicFromTheSeed) {
 
 TEST(RepairCli, RepairsBabbittAndReportsWhatIsLeft) {
   test::TempDir tmp;
-  auto ok = test::run_lode({"repair", "--mesh", test::data_path("real/Mpz.stl").string(), "--out",
+  auto ok = test::run_lode({"repair", "--mesh", test::real_path("babbitt/Mpz.stl").string(), "--out",
                             (tmp / "mpz.ply").string(), "--report", (tmp / "r.json").string()});
   EXPECT_EQ(ok.exit_code, 0) << ok.err;
   const std::string report = test::read_text(tmp / "r.json");

@@ -304,7 +304,7 @@ TEST(ImplicitModel, DeterministicAcrossThreadCounts) {
 
 TEST(ImplicitModel, RealSectionLoopsGiveAClosedOrebodyThroughEveryLoopVertex) {
   ImplicitModelInput in;
-  in.lines = lode::io::read_polylines(lode::test::data_path("real/closed_lines.pl"));
+  in.lines = lode::io::read_polylines(lode::test::real_path("geode/closed_lines.pl"));
   ASSERT_EQ(in.lines.num_polylines(), 74u);
   ImplicitModelParams p;
   p.cell = 8;

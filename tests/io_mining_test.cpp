@@ -1,6 +1,6 @@
 // The mining formats of lode/io.hpp: GOCAD TSurf / PLine (.ts .pl), DXF (.dxf), Surpac string and
 // DTM files (.str .dtm), GMT multi-segment text (.gmt .utm). Round trips at mine coordinates,
-// the variants each reader accepts, the real samples in tests/data/real/ (PROVENANCE.md), the
+// the variants each reader accepts, the real samples in ../shared/data/real/ (PROVENANCE.md there), the
 // new-format part of the malformed corpus in tests/data/malformed/, and mutated inputs.
 #include <gtest/gtest.h>
 
@@ -25,6 +25,7 @@
 #include "engine/io/io_detail.hpp"
 #include "engine/io/text_scanner.hpp"
 #include "lode/error.hpp"
+#include "support/test_support.hpp"
 #include "lode/io.hpp"
 
 namespace fs = std::filesystem;
@@ -35,7 +36,6 @@ using lode::io::Format;
 namespace {
 
 const fs::path data_dir = LODE_TEST_DATA_DIR;
-const fs::path real_dir = data_dir / "real";
 
 class IoMiningTest : public ::testing::Test {
  protected:
@@ -739,10 +739,10 @@ TEST(IoGmt, SegmentsCommentsSeparatorsAndMissingZ) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// real samples (tests/data/real/PROVENANCE.md)
+// real samples (../shared/data/real/PROVENANCE.md)
 
 TEST_F(IoMiningTest, Kirra2dWallStrAndDtm) {
-  const fs::path dtm = real_dir / "24m-west-wall-presplits.dtm";
+  const fs::path dtm = lode::test::real_path("kirra2d/24m-west-wall-presplits.dtm");
   const Mesh m = lode::io::read_mesh(dtm);
   EXPECT_EQ(m.num_vertices(), 219u);
   EXPECT_EQ(m.num_faces(), 292u);
@@ -774,7 +774,7 @@ TEST_F(IoMiningTest, Kirra2dWallStrAndDtm) {
   }
   EXPECT_EQ(border, 144);
   // The string file alone is one segment of 219 points.
-  const Polylines s = lode::io::read_polylines(real_dir / "24m-west-wall-presplits.str");
+  const Polylines s = lode::io::read_polylines(lode::test::real_path("kirra2d/24m-west-wall-presplits.str"));
   ASSERT_EQ(s.num_polylines(), 1u);
   EXPECT_EQ(s.num_points(), 219u);
   EXPECT_EQ(s.closed[0], 0);
@@ -788,8 +788,8 @@ TEST_F(IoMiningTest, Kirra2dWallStrAndDtm) {
 }
 
 TEST_F(IoMiningTest, CaseronDxfIsCaseronOffAfterWelding) {
-  const Mesh dxf = lode::io::read_mesh(real_dir / "caseron.dxf");  // Vulcan: repeats the first corner
-  const Mesh off = lode::io::read_mesh(real_dir / "caseron.off");
+  const Mesh dxf = lode::io::read_mesh(lode::test::real_path("blastsight/caseron.dxf"));  // Vulcan: repeats the first corner
+  const Mesh off = lode::io::read_mesh(lode::test::real_path("blastsight/caseron.off"));
   ASSERT_EQ(dxf.num_vertices(), 12u);
   ASSERT_EQ(dxf.num_faces(), 20u);
   EXPECT_EQ(dxf.x[0], 73698.643);
@@ -809,7 +809,7 @@ TEST_F(IoMiningTest, CaseronDxfIsCaseronOffAfterWelding) {
 }
 
 TEST_F(IoMiningTest, ScecFaultTsurfsAndTrace) {
-  const Mesh native = lode::io::read_mesh(real_dir / "PNRA-SJFZ-SBRN-Rialto_Colton_fault-CFM4_native.ts");
+  const Mesh native = lode::io::read_mesh(lode::test::real_path("scec_cfm/PNRA-SJFZ-SBRN-Rialto_Colton_fault-CFM4_native.ts"));
   EXPECT_EQ(native.num_vertices(), 181u);
   EXPECT_EQ(native.num_faces(), 308u);
   EXPECT_EQ(native.x[0], 476129.5625);
@@ -817,11 +817,11 @@ TEST_F(IoMiningTest, ScecFaultTsurfsAndTrace) {
   EXPECT_EQ(native.z[0], 488.115905761719);
   EXPECT_EQ(native.z[180], -11678.109375);
   EXPECT_EQ((std::vector<uint32_t>(native.tri.begin(), native.tri.begin() + 3)), (std::vector<uint32_t>{35, 31, 32}));
-  const Mesh coarse = lode::io::read_mesh(real_dir / "PNRA-SJFZ-SBRN-Rialto_Colton_fault-CFM4_2000m.ts");
+  const Mesh coarse = lode::io::read_mesh(lode::test::real_path("scec_cfm/PNRA-SJFZ-SBRN-Rialto_Colton_fault-CFM4_2000m.ts"));
   EXPECT_EQ(coarse.num_vertices(), 109u);
   EXPECT_EQ(coarse.num_faces(), 181u);
 
-  const Polylines trace = lode::io::read_polylines(real_dir / "PNRA-SJFZ-SBRN-Rialto_Colton_fault-CFM4_trace.utm");
+  const Polylines trace = lode::io::read_polylines(lode::test::real_path("scec_cfm/PNRA-SJFZ-SBRN-Rialto_Colton_fault-CFM4_trace.utm"));
   ASSERT_EQ(trace.num_polylines(), 1u);
   EXPECT_EQ(trace.num_points(), 23u);
   EXPECT_EQ(trace.closed[0], 0);
@@ -845,7 +845,7 @@ TEST_F(IoMiningTest, ScecFaultTsurfsAndTrace) {
 }
 
 TEST_F(IoMiningTest, HechoThreeFaultSurfacesMerged) {
-  const Mesh m = lode::io::read_mesh(real_dir / "Hecho_AllFaultSurfaces.ts");
+  const Mesh m = lode::io::read_mesh(lode::test::real_path("implicit_benchmark/Hecho_AllFaultSurfaces.ts"));
   // Three TSurf objects (F1Surf 55 vertices / 80 triangles, F2Surf 105 / 168, F3Surf 77 / 120),
   // each numbering its vertices from 1, merged into one mesh of three separate components.
   EXPECT_EQ(m.num_vertices(), 237u);
@@ -863,7 +863,7 @@ TEST_F(IoMiningTest, HechoThreeFaultSurfacesMerged) {
 }
 
 TEST_F(IoMiningTest, GeodeClosedLinesPline) {
-  const Polylines p = lode::io::read_polylines(real_dir / "closed_lines.pl");
+  const Polylines p = lode::io::read_polylines(lode::test::real_path("geode/closed_lines.pl"));
   ASSERT_EQ(p.num_polylines(), 74u);
   EXPECT_EQ(p.num_points(), 9395u);
   EXPECT_EQ(std::count(p.closed.begin(), p.closed.end(), 1), 74);
@@ -878,7 +878,7 @@ TEST_F(IoMiningTest, GeodeClosedLinesPline) {
 }
 
 TEST_F(IoMiningTest, BabbittSurpacStringsAsTxt) {
-  const fs::path txt = real_dir / "surpac_strings.txt";
+  const fs::path txt = lode::test::real_path("babbitt/surpac_strings.txt");
   EXPECT_THROW((void)lode::io::read_polylines(txt), lode::InvalidInput);  // .txt says nothing
   const Polylines p = lode::io::read_polylines_as(txt, Format::str);
   ASSERT_EQ(p.num_polylines(), 4u);
@@ -964,9 +964,9 @@ TEST_F(IoMiningTest, MutatedInputsNeverCrash) {
     lode::io::write_polylines(lines, path(name));
     samples.push_back({read_all(path(name)), lode::io::format_of(name), false});
   }
-  samples.push_back({read_all(real_dir / "caseron.dxf").substr(0, 2500), Format::dxf, true});
-  samples.push_back({read_all(real_dir / "Hecho_AllFaultSurfaces.ts").substr(0, 2500), Format::ts, true});
-  samples.push_back({read_all(real_dir / "surpac_strings.txt"), Format::str, false});
+  samples.push_back({read_all(lode::test::real_path("blastsight/caseron.dxf")).substr(0, 2500), Format::dxf, true});
+  samples.push_back({read_all(lode::test::real_path("implicit_benchmark/Hecho_AllFaultSurfaces.ts")).substr(0, 2500), Format::ts, true});
+  samples.push_back({read_all(lode::test::real_path("babbitt/surpac_strings.txt")), Format::str, false});
 
   std::mt19937 random(2024);
   const char interesting[] = {'\0', '\n', '\r', ' ', '-', ',', '#', '>', '{', '}', '9', 'e', '.', '0', '\xff'};
@@ -1004,8 +1004,8 @@ TEST_F(IoMiningTest, MutatedInputsNeverCrash) {
   EXPECT_GT(refused, 0);
 
   // DTM: mutate the .dtm and its .str.
-  const std::string dtm = read_all(real_dir / "24m-west-wall-presplits.dtm");
-  const std::string str = read_all(real_dir / "24m-west-wall-presplits.str");
+  const std::string dtm = read_all(lode::test::real_path("kirra2d/24m-west-wall-presplits.dtm"));
+  const std::string str = read_all(lode::test::real_path("kirra2d/24m-west-wall-presplits.str"));
   for (int round = 0; round < 600; ++round) {
     std::string d = dtm, s = str;
     std::string& target = round % 2 ? d : s;

@@ -1,6 +1,6 @@
 // Mesh and polyline readers and writers (lode/io.hpp): round trips of every format, the format
 // variants the readers accept, the malformed-input corpus in tests/data/malformed/, the real
-// samples in tests/data/real/, and atomic writing.
+// samples in ../shared/data/real/, and atomic writing.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -22,6 +22,7 @@
 
 #include "engine/io/text_scanner.hpp"
 #include "lode/error.hpp"
+#include "support/test_support.hpp"
 #include "lode/generate.hpp"
 #include "lode/io.hpp"
 
@@ -649,10 +650,10 @@ TEST(IoCsv, IdsAreComparedAsStrings) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// real samples (tests/data/real/PROVENANCE.md)
+// real samples (../shared/data/real/PROVENANCE.md)
 
 TEST(IoReal, CaseronOff) {
-  const Mesh m = lode::io::read_mesh(data_dir / "real" / "caseron.off");
+  const Mesh m = lode::io::read_mesh(lode::test::real_path("blastsight/caseron.off"));
   EXPECT_EQ(m.num_vertices(), 12u);
   EXPECT_EQ(m.num_faces(), 20u);
   EXPECT_EQ(m.x[0], -37.911000000007334);
@@ -660,7 +661,7 @@ TEST(IoReal, CaseronOff) {
 }
 
 TEST_F(IoTest, BabbittMpzStl) {
-  const Mesh m = lode::io::read_mesh(data_dir / "real" / "Mpz.stl");
+  const Mesh m = lode::io::read_mesh(lode::test::real_path("babbitt/Mpz.stl"));
   EXPECT_EQ(m.num_faces(), 63749u);
   EXPECT_EQ(m.num_vertices(), 31873u);  // distinct float corners, counted independently
   EXPECT_EQ(m.x[0], 2289334.0);

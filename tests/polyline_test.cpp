@@ -281,7 +281,7 @@ TEST(RemoveDuplicates, PalindromesAndRepeatedPatternsInLoops) {
 }
 
 TEST(RemoveDuplicates, RealGocadFile74LoopsIn34DuplicatesOut40) {
-  const Lines l = read_gocad_pline(lode::test::data_path("real/closed_lines.pl").string());
+  const Lines l = read_gocad_pline(lode::test::real_path("geode/closed_lines.pl").string());
   ASSERT_EQ(l.closed.size(), 74u);
   EXPECT_EQ(l.x.size(), 9395u);
   for (const uint8_t c : l.closed) EXPECT_EQ(c, 1);
@@ -314,7 +314,7 @@ TEST(RemoveDuplicates, RealGocadFile74LoopsIn34DuplicatesOut40) {
 TEST(RemoveDuplicates, RealGocadFileWithCrossingsAndResampling) {
   // The same file through the whole stage with a crossing tolerance and d_sam: loops on cross
   // sections and long sections meet; every crossing is one node shared by both loops.
-  const Lines l = read_gocad_pline(lode::test::data_path("real/closed_lines.pl").string());
+  const Lines l = read_gocad_pline(lode::test::real_path("geode/closed_lines.pl").string());
   PreprocessParams prm;
   prm.crossing_tolerance = 0.05;
   prm.sample_interval = 5.0;

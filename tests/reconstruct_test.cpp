@@ -102,7 +102,7 @@ TEST(Reconstruct, CubeEdgesAndCornersStaySharp) {
 }
 
 TEST(ReconstructReal, BabbittBecomesAClosedManifold) {
-  const Mesh raw = io::read_mesh(test::data_path("real/Mpz.stl"));
+  const Mesh raw = io::read_mesh(test::real_path("babbitt/Mpz.stl"));
   ASSERT_FALSE(check(raw).valid);  // border edges, non-manifold edges, coincident faces
   ReconstructParams p;
   p.edge = 120;  // feet

@@ -137,7 +137,7 @@ TEST(Repair, RelaxesASpikeThroughTheBody) {
 // The real Babbitt wireframe (NRRI via pygslib, feet, X ~ 2.3e6): check finds its defects,
 // repair makes it valid, and an update from a section outline pushed outward runs on it.
 TEST(RepairReal, BabbittCheckRepairUpdate) {
-  const Mesh raw = io::read_mesh(test::data_path("real/Mpz.stl"));
+  const Mesh raw = io::read_mesh(test::real_path("babbitt/Mpz.stl"));
   const CheckReport before = check(raw);
   ASSERT_FALSE(before.valid);
   const RepairResult rep = repair(raw);

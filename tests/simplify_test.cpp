@@ -479,7 +479,7 @@ TEST(Simplify, TheOneSheetProofGivesTheVerdictsOfTheTestsOnRealData) {
   // The Babbitt wireframe, repaired into a closed manifold: sharp features, thin parts and
   // faces of every direction, so the proof stands in for fewer of the tests (11,988 of 25,498
   // collapses here); the rest are tested, with the same verdicts.
-  const RepairResult fixed = repair(io::read_mesh(test::data_path("real/Mpz.stl")));
+  const RepairResult fixed = repair(io::read_mesh(test::real_path("babbitt/Mpz.stl")));
   ASSERT_TRUE(check(fixed.mesh).valid);
   const ProofRun r = run_with_and_without_the_proof(fixed.mesh, fixed.mesh.num_faces() / 5,
                                                     std::vector<uint8_t>(fixed.mesh.num_vertices(), 0));
@@ -514,9 +514,9 @@ TEST(Simplify, CompactionChangesNoBit) {
 TEST(Simplify, CompactionChangesNoBitOnRealData) {
   // The Babbitt wireframe as it comes (borders, non-manifold edges, several components: frozen
   // and border vertices, refused collapses) and an open fault surface (long borders).
-  const Mesh babbitt = io::read_mesh(test::data_path("real/Mpz.stl"));
+  const Mesh babbitt = io::read_mesh(test::real_path("babbitt/Mpz.stl"));
   expect_compaction_changes_no_bit(babbitt, babbitt.num_faces() / 5, std::vector<uint8_t>(babbitt.num_vertices(), 0));
-  const Mesh fault = io::read_mesh(test::data_path("real/PNRA-SJFZ-SBRN-Rialto_Colton_fault-CFM4_native.ts"));
+  const Mesh fault = io::read_mesh(test::real_path("scec_cfm/PNRA-SJFZ-SBRN-Rialto_Colton_fault-CFM4_native.ts"));
   expect_compaction_changes_no_bit(fault, fault.num_faces() / 8, std::vector<uint8_t>(fault.num_vertices(), 0));
 }
 
@@ -533,7 +533,7 @@ TEST(Simplify, NoOneSheetProofOnASelfIntersectingComponent) {
 }
 
 TEST(Simplify, RealCaseronStaysValid) {
-  const Mesh m = io::read_mesh(test::data_path("real/caseron.off"));
+  const Mesh m = io::read_mesh(test::real_path("blastsight/caseron.off"));
   SimplifyParams p;
   p.ratio = 0.5;
   const SimplifyResult r = simplify(m, p);
@@ -549,7 +549,7 @@ TEST(Simplify, RealCaseronStaysValid) {
 }
 
 TEST(Simplify, RealBabbittKeepsItsDefectsAndAddsNone) {
-  const Mesh m = io::read_mesh(test::data_path("real/Mpz.stl"));
+  const Mesh m = io::read_mesh(test::real_path("babbitt/Mpz.stl"));
   const CheckReport before = check(m);
   SimplifyParams p;
   p.ratio = 0.3;
@@ -700,7 +700,7 @@ TEST(SimplifyCli, ExitCodesReportAndDeterminism) {
   EXPECT_EQ(test::read_text(mesh), before);
 
   // A face target the locks do not allow: ran, but the target is not reached (exit 1).
-  auto c = test::run_lode({"simplify", "--mesh", test::data_path("real/caseron.off").string(), "--faces", "4", "--out",
+  auto c = test::run_lode({"simplify", "--mesh", test::real_path("blastsight/caseron.off").string(), "--faces", "4", "--out",
                            (tmp / "c.ply").string(), "--quiet"});
   EXPECT_EQ(c.exit_code, 1) << c.err;
   EXPECT_TRUE(std::filesystem::exists(tmp / "c.ply"));

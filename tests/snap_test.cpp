@@ -201,8 +201,8 @@ TEST(SnapCli, ExitCodesAndReport) {
 // 2000 m resolution) is snapped so that its upper border runs exactly through the mapped surface
 // trace (GMT file, up to ~74 m off the mesh border), then clipped there.
 TEST(SnapReal, ScecFaultUpperBorderRunsThroughTheMappedTrace) {
-  const Mesh m = io::read_mesh(test::data_path("real/PNRA-SJFZ-SBRN-Rialto_Colton_fault-CFM4_2000m.ts"));
-  const Polylines trace = io::read_polylines(test::data_path("real/PNRA-SJFZ-SBRN-Rialto_Colton_fault-CFM4_trace.utm"));
+  const Mesh m = io::read_mesh(test::real_path("scec_cfm/PNRA-SJFZ-SBRN-Rialto_Colton_fault-CFM4_2000m.ts"));
+  const Polylines trace = io::read_polylines(test::real_path("scec_cfm/PNRA-SJFZ-SBRN-Rialto_Colton_fault-CFM4_trace.utm"));
   ASSERT_EQ(m.num_faces(), 181u);
   ASSERT_EQ(trace.num_polylines(), 1u);
   SnapInput in;

@@ -299,10 +299,10 @@ TEST(UpdateCli, WritesOutputAndReportOrNothing) {
   EXPECT_FALSE(std::filesystem::exists(tmp / "j.ply"));
 }
 
-// Real data: the caseron stope (BlastSight, tests/data/real), whose triangles come in mixed
+// Real data: the caseron stope (BlastSight, ../shared/data/real/blastsight), whose triangles come in mixed
 // order, updated from a horizontal section outline through its middle pushed 1.5 m outward.
 TEST(UpdateReal, CaseronSectionPushedOutward) {
-  const Mesh m = io::read_mesh(test::data_path("real/caseron.off"));
+  const Mesh m = io::read_mesh(test::real_path("blastsight/caseron.off"));
   // The section at z = 0: where each edge crosses the plane, ordered by angle around the axis.
   std::vector<std::array<double, 3>> pts;
   std::set<std::pair<uint32_t, uint32_t>> seen;

@@ -1,10 +1,11 @@
 #!/usr/bin/env python3
 """Writes the seed corpora tests/fuzz/corpus/<harness>/ (run from anywhere; rewrites them whole).
 
-Text-format seeds are the small files of tests/data/malformed/ and of tests/data/real/ (those real
-samples are copied unchanged or cut down as noted below; their provenance is
-tests/data/real/PROVENANCE.md). The binary seeds of preprocess, check and update follow the
-layouts described in tests/fuzz/fuzz_targets.hpp.
+Only inputs written for Lode are seeds here: the small files of tests/data/malformed/ and the
+generated ones below. The real samples of ../shared/data/real belong to other projects and are
+never copied into the project: scripts/fuzz.sh passes that folder as a second, read-only seed
+directory, and tests/fuzz_regression_test.cpp replays them from there. The binary seeds of
+preprocess, check and update follow the layouts described in tests/fuzz/fuzz_targets.hpp.
 """
 import math
 import pathlib
@@ -14,7 +15,6 @@ import struct
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 DATA = ROOT / "tests" / "data"
 MAL = DATA / "malformed"
-REAL = DATA / "real"
 OUT = ROOT / "tests" / "fuzz" / "corpus"
 
 
@@ -22,10 +22,6 @@ def put(harness, name, data):
     d = OUT / harness
     d.mkdir(parents=True, exist_ok=True)
     (d / name).write_bytes(data)
-
-
-def head_lines(path, n):
-    return b"".join(path.read_bytes().splitlines(keepends=True)[:n])
 
 
 def main():
@@ -44,20 +40,6 @@ def main():
         if f.name.startswith("obj_"):
             put("points", f.name, b"\1" + f.read_bytes())
 
-    # Real samples: whole when small, else their head (a truncated file is still a useful seed).
-    put("off", "caseron.off", (REAL / "caseron.off").read_bytes())
-    put("dxf", "caseron.dxf", (REAL / "caseron.dxf").read_bytes())
-    put("gocad", "rialto_2000m.ts", (REAL / "PNRA-SJFZ-SBRN-Rialto_Colton_fault-CFM4_2000m.ts").read_bytes())
-    put("gocad", "closed_lines_head.pl", head_lines(REAL / "closed_lines.pl", 137) + b"END\n")
-    put("gocad", "hecho_head.ts", head_lines(REAL / "Hecho_AllFaultSurfaces.ts", 120))
-    put("gmt", "rialto_trace.utm", (REAL / "PNRA-SJFZ-SBRN-Rialto_Colton_fault-CFM4_trace.utm").read_bytes())
-    put("str", "surpac_strings.txt", (REAL / "surpac_strings.txt").read_bytes())
-    put("str", "west_wall.str", (REAL / "24m-west-wall-presplits.str").read_bytes())
-    put("dtm", "west_wall", (REAL / "24m-west-wall-presplits.dtm").read_bytes() + b"\0" +
-        (REAL / "24m-west-wall-presplits.str").read_bytes())
-    # Mpz.stl cut to its first 40 triangles (binary STL: 80-byte header, count, 50 bytes each).
-    mpz = (REAL / "Mpz.stl").read_bytes()
-    put("stl", "mpz_40.stl", mpz[:80] + struct.pack("<I", 40) + mpz[84:84 + 40 * 50])
 
     # Small valid text files written here.
     put("obj", "tet.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\nl 1 2 3\nl 4 1\n")
@@ -113,7 +95,8 @@ def main():
     put("check", "cube_flipped_dup", mesh_i8(2 << 3, 0, cube_v, cube_f[:11] + [(3, 7, 1), (0, 1, 3)]))
     put("check", "tets_crossing", mesh_i8(8 << 3, 0, [(0, 0, 0), (9, 0, 0), (0, 9, 0), (0, 0, 9), (2, 2, -3), (3, 3, 5), (1, 4, 4)],
                                           [(0, 2, 1), (0, 1, 3), (1, 2, 3), (2, 0, 3), (4, 5, 6), (0, 0, 1)]))
-    put("check", "caseron_off", bytes([(31 << 3) | 3, 0]) + (REAL / "caseron.off").read_bytes())
+    put("check", "tet_off", bytes([(31 << 3) | 3, 0]) +
+        b"OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 1 2 3\n3 2 0 3\n")
     put("check", "tet_raw", bytes([(31 << 3) | 2, 0, 4]) + b"".join(struct.pack("<ddd", *v) for v in
         [(500000.5, 7000000.5, 1), (500001.5, 7000000.5, 1), (500000.5, 7000001.5, 1), (500000.5, 7000000.5, 2)]) +
         b"".join(bytes(f) for f in faces))

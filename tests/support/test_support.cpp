@@ -46,6 +46,17 @@ TempDir::~TempDir() {
 
 std::filesystem::path data_path(const std::string& relative) { return std::filesystem::path(LODE_TEST_DATA_DIR) / relative; }
 
+std::filesystem::path real_dir() { return std::filesystem::path(LODE_REAL_DATA_DIR); }
+
+std::filesystem::path real_path(const std::string& relative) {
+  const std::filesystem::path p = real_dir() / relative;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(p, ec))
+    throw std::runtime_error("real sample missing: " + p.string() +
+                             " (the tests read ../shared/data/real beside the source tree)");
+  return p;
+}
+
 std::string read_text(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);
   std::ostringstream s;

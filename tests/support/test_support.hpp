@@ -41,8 +41,16 @@ RunResult run_lode(const std::vector<std::string>& args);
 /// The same, sending `signal` to the child `delay_ms` milliseconds after it started.
 RunResult run_lode_signalled(const std::vector<std::string>& args, int signal, int delay_ms);
 
-/// tests/data/<relative>.
+/// tests/data/<relative>: inputs written for Lode (malformed files, fuzz regressions).
 std::filesystem::path data_path(const std::string& relative);
+
+/// ../shared/data/real/<relative> beside the source tree (PROVENANCE.md there says where each
+/// file comes from). The project holds no copies of these files, so a test reads them where they
+/// are; a missing file throws (the test fails naming the path; CI always has shared/).
+std::filesystem::path real_path(const std::string& relative);
+
+/// The folder real_path() resolves against.
+std::filesystem::path real_dir();
 
 std::string read_text(const std::filesystem::path& p);
 
