@@ -77,6 +77,7 @@ Command add_repair(CLI::App& root, Common& common);
 Command add_snap(CLI::App& root, Common& common);
 Command add_clip(CLI::App& root, Common& common);
 Command add_loft(CLI::App& root, Common& common);
+Command add_section(CLI::App& root, Common& common);
 Command add_splice(CLI::App& root, Common& common);
 Command add_batch(CLI::App& root, Common& common);
 Command add_reconstruct(CLI::App& root, Common& common);

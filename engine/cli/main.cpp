@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
                                    add_snap(app, common), add_clip(app, common), add_loft(app, common),
                                    add_splice(app, common), add_batch(app, common),
                                    add_reconstruct(app, common), add_view(app, common),
-                                   add_model(app, common)};
+                                   add_model(app, common), add_section(app, common)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

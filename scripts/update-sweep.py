@@ -1,0 +1,169 @@
+#!/usr/bin/env python3
+"""Section-edit sweep of `lode update` on a real wireframe, as a new user would try it.
+
+The mesh (by default the Babbitt wireframe of ../shared/data/real, made a closed manifold with
+`lode repair` first) is cut by `lode section` at fractions 0.10, 0.15, ..., 0.90 of its extent
+along x, y and z; each section is pushed within its plane by each offset (default -15, +10 and
++25 model units: the Babbitt wireframe is in feet) and resampled at --step, and applied with a
+plain `lode update`. For every edit it records the exit code and, for exit 0, checks the output
+on its own: `lode check` on the whole output (closed, manifold, no self-intersections), every
+control point an output vertex bit for bit, and the vertices the update did not move
+bit-identical to the input (their count at most the report's ROI size). Prints one row per edit
+and the totals; exits 1 when fewer than --min-pass of the edits pass, or when any exit 0 came
+with an output that fails a check.
+
+  scripts/update-sweep.py [--lode build/release/lode] [--mesh M] [--no-repair]
+                          [--axes xyz] [--fractions 0.1:0.9:0.05] [--offsets -15,10,25] [--step 15]
+                          [--jobs N] [--min-pass 0.97] [--keep DIR] [-- extra update options]
+"""
+import argparse
+import concurrent.futures
+import json
+import os
+import pathlib
+import struct
+import subprocess
+import sys
+import tempfile
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+REAL = ROOT.parent / "shared" / "data" / "real"
+
+
+def read_ply(path):
+    """Vertices (list of (x, y, z) doubles as raw 24-byte keys) and face count of a binary PLY
+    written by lode (double x y z, uchar uint lists)."""
+    data = pathlib.Path(path).read_bytes()
+    end = data.index(b"end_header\n") + len(b"end_header\n")
+    header = data[:end].decode("ascii").split("\n")
+    nv = nf = 0
+    for line in header:
+        if line.startswith("element vertex"):
+            nv = int(line.split()[2])
+        if line.startswith("element face"):
+            nf = int(line.split()[2])
+    verts = [data[end + 24 * i:end + 24 * i + 24] for i in range(nv)]
+    return verts, nf
+
+
+def read_csv_points(path):
+    pts = []
+    for line in pathlib.Path(path).read_text().splitlines():
+        parts = [p for p in line.replace(";", ",").split(",")]
+        if len(parts) < 4:
+            continue
+        try:
+            pts.append(struct.pack("<ddd", float(parts[1]), float(parts[2]), float(parts[3])))
+        except ValueError:
+            continue
+    return pts
+
+
+def run(cmd):
+    return subprocess.run(cmd, capture_output=True, text=True)
+
+
+def one_edit(args, mesh, axis, frac, offset, work, extra):
+    tag = f"{axis}{frac:.2f}{'+' if offset >= 0 else ''}{offset:g}"
+    lines = work / f"{tag}.csv"
+    out = work / f"{tag}.ply"
+    rep = work / f"{tag}.json"
+    r = run([args.lode, "section", "--mesh", str(mesh), "--axis", axis, "--at", f"{frac:.4f}", "--offset", str(offset),
+             "--step", str(args.step), "--out", str(lines), "--quiet"])
+    if r.returncode != 0:
+        return tag, "no-section", r.stderr.strip().splitlines()[-1:] or [""]
+    r = run([args.lode, "update", "--mesh", str(mesh), "--lines", str(lines), "--out", str(out), "--report", str(rep),
+             "--quiet"] + extra)
+    msg = (r.stderr.strip().splitlines() or [""])[-1]
+    if r.returncode != 0:
+        if out.exists():
+            return tag, "FAIL", [f"exit {r.returncode} but {out.name} was written"]
+        return tag, f"exit{r.returncode}", [msg[:160]]
+    problems = []
+    c = run([args.lode, "check", "--mesh", str(out), "--quiet"])
+    if c.returncode != 0:
+        problems.append("lode check: exit %d %s" % (c.returncode, (c.stderr.strip().splitlines() or [""])[-1][:100]))
+    report = json.loads(rep.read_text())
+    vin, _ = read_ply(work / "input.ply")
+    vout, _ = read_ply(out)
+    outset = set(vout)
+    # Preprocessing may drop drawn points within --simplify-tolerance (1 mm) of the line; the
+    # control points it keeps are the report's: all of them must be vertices (snap_ratio 1), and
+    # the drawn points it dropped no farther from the output than that (max_snap_gap).
+    missing = sum(1 for p in read_csv_points(lines) if p not in outset)
+    if report["snap_ratio"] != 1:
+        problems.append(f"snap_ratio {report['snap_ratio']}")
+    if report["max_snap_gap"] > 1e-3:
+        problems.append(f"max_snap_gap {report['max_snap_gap']:.3g}")
+    changed = sum(1 for a, b in zip(vin, vout) if a != b)
+    if changed > report["roi_vertices"]:
+        problems.append(f"{changed} input vertices changed, more than the ROI's {report['roi_vertices']}")
+    if len(vout) < len(vin):
+        problems.append("input vertices were dropped")
+    if not args.keep:
+        for p in (lines, out, rep):
+            p.unlink(missing_ok=True)
+    if problems:
+        return tag, "FAIL", problems
+    return tag, "ok", [f"roi {report['roi_vertices']} moved {report['vertices_moved']} "
+                       f"gap {report['max_snap_gap']:.1e} drawn points not vertices {missing}"]
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--lode", default=str(ROOT / "build" / "release" / "lode"))
+    ap.add_argument("--mesh", default=str(REAL / "babbitt" / "Mpz.stl"))
+    ap.add_argument("--no-repair", action="store_true", help="use the mesh as it is (it must be valid)")
+    ap.add_argument("--axes", default="xyz")
+    ap.add_argument("--fractions", default="0.1:0.9:0.05")
+    ap.add_argument("--offsets", default="-15,10,25")
+    ap.add_argument("--step", type=float, default=15)
+    ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
+    ap.add_argument("--min-pass", type=float, default=0.97)
+    ap.add_argument("--keep", default="", help="keep the edits and outputs in this folder")
+    ap.add_argument("extra", nargs="*", help="options passed to every lode update (after --)")
+    args = ap.parse_args()
+    lo, hi, st = (float(v) for v in args.fractions.split(":"))
+    fracs = []
+    k = 0
+    while lo + k * st <= hi + 1e-9:
+        fracs.append(round(lo + k * st, 6))
+        k += 1
+    offsets = [float(v) for v in args.offsets.split(",")]
+    tmp = tempfile.TemporaryDirectory(prefix="lode-sweep-")
+    work = pathlib.Path(args.keep) if args.keep else pathlib.Path(tmp.name)
+    work.mkdir(parents=True, exist_ok=True)
+    mesh = work / "input.ply"
+    if args.no_repair:
+        r = run([args.lode, "convert", args.mesh, str(mesh), "--quiet"])
+    else:
+        r = run([args.lode, "repair", "--mesh", args.mesh, "--out", str(mesh), "--quiet"])
+    if r.returncode != 0:
+        print(f"cannot prepare {args.mesh}: {r.stderr.strip()}", file=sys.stderr)
+        return 2
+    c = run([args.lode, "check", "--mesh", str(mesh), "--quiet"])
+    if c.returncode != 0:
+        print(f"the prepared mesh is not valid: {c.stderr.strip()}", file=sys.stderr)
+        return 2
+    jobs = [(a, f, o) for a in args.axes for f in fracs for o in offsets]
+    rows = []
+    with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, args.jobs)) as ex:
+        futs = [ex.submit(one_edit, args, mesh, a, f, o, work, args.extra) for a, f, o in jobs]
+        for fu in futs:
+            tag, status, notes = fu.result()
+            rows.append((tag, status, notes))
+            print(f"{tag:14s} {status:10s} {'; '.join(notes)}", flush=True)
+    counts = {}
+    for _, s, _ in rows:
+        counts[s] = counts.get(s, 0) + 1
+    applied = [r for r in rows if r[1] != "no-section"]
+    ok = sum(1 for r in applied if r[1] == "ok")
+    bad = sum(1 for r in applied if r[1] == "FAIL")
+    share = ok / len(applied) if applied else 0
+    print(f"\n{len(rows)} edits, {len(applied)} applied: {ok} valid ({100 * share:.1f}%), "
+          f"{bad} exit 0 with a defect; " + ", ".join(f"{k}: {v}" for k, v in sorted(counts.items())))
+    return 0 if (share >= args.min_pass and bad == 0) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
