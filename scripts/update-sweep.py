@@ -76,8 +76,11 @@ def one_edit(args, mesh, axis, frac, offset, work, extra):
              "--quiet"] + extra)
     msg = (r.stderr.strip().splitlines() or [""])[-1]
     if r.returncode != 0:
-        if out.exists():
+        # Exit 1 (ran, the result has defects) writes the output for inspection; exit 2 never.
+        if out.exists() and r.returncode != 1:
             return tag, "FAIL", [f"exit {r.returncode} but {out.name} was written"]
+        if out.exists() and not args.keep:
+            out.unlink()
         return tag, f"exit{r.returncode}", [msg[:160]]
     problems = []
     c = run([args.lode, "check", "--mesh", str(out), "--quiet"])

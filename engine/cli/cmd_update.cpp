@@ -19,6 +19,13 @@ Json update_report_json(const UpdateReport& r) {
   j["duplicate_polylines_removed"] = r.duplicate_polylines_removed;
   j["repeated_points_removed"] = r.repeated_points_removed;
   j["crossings"] = r.crossings;
+  {
+    Json merges = Json::array();
+    for (const auto& m : r.crossing_merges)
+      merges.push_back({{"polyline", m.polyline}, {"segment", m.segment}, {"other_polyline", m.other_polyline},
+                        {"other_segment", m.other_segment}, {"at", {m.at[0], m.at[1], m.at[2]}}, {"gap", m.gap}});
+    j["crossings_merged"] = {{"count", r.crossing_merges.size()}, {"max_gap", r.max_crossing_gap}, {"list", merges}};
+  }
   j["samples"] = r.samples;
   j["sample_interval"] = r.sample_interval;
   j["mean_edge_length"] = r.mean_edge_length;
@@ -31,6 +38,8 @@ Json update_report_json(const UpdateReport& r) {
   j["rings"] = r.rings;
   j["roi_vertices"] = r.roi_vertices;
   j["roi_components"] = r.roi_components;
+  j["remesh"] = {{"splits", r.remesh_splits}, {"flips", r.remesh_flips}, {"moves", r.remesh_moves},
+                 {"min_angle_deg_before", r.roi_min_angle_before_deg}, {"min_angle_deg_after", r.roi_min_angle_after_deg}};
   j["energy"] = r.energy;
   j["weights"] = r.weights;
   j["solver"] = r.solver;
@@ -105,8 +114,13 @@ Command add_update(CLI::App& root, Common& common) {
   app->add_option("--corner-angle", o->p.corner_angle_deg, "Turning angle (degrees) that makes a key node")
       ->default_val(30.0);
   app->add_option("--crossing-tolerance", o->p.crossing_tolerance,
-                  "Distance within which polylines cross, model units (negative: 2% of the mean edge length)")
+                  "Lines closer than this (model units) are joined at a shared node, and where two lines' images "
+                  "cross on the mesh although the lines are farther apart than this the update is refused (default: "
+                  "join within 2% of the mean edge length, merge every crossing on the mesh)")
       ->default_val(-1.0);
+  app->add_flag("--priority", o->p.crossing_priority,
+                "Where two lines are merged into one node, the line given first keeps its position (default: the "
+                "midpoint of their closest points)");
   app->add_option("--direction", o->direction, "Project along dx,dy,dz (both senses, nearest) instead of closest point");
   app->add_option("--max-distance", o->p.max_distance, "Fail when a control point is farther than this (model units)");
   app->add_option("--rings", o->p.rings, "Ring radius r_def of the deformation neighbourhood")->default_val(8);
@@ -131,6 +145,8 @@ Command add_update(CLI::App& root, Common& common) {
       ->default_val(0.15);
   app->add_flag("--no-self-intersections", [o](std::int64_t) { o->p.check_self_intersections = false; },
                 "Skip the self-intersection check (and repair) of the ROI");
+  app->add_flag("--no-remesh", [o](std::int64_t) { o->p.remesh = false; },
+                "Deform the ROI as the embedding leaves it (no local remesh before and after the solve)");
   app->add_option("--repair-rounds", o->p.repair_rounds,
                   "Relaxation rounds to undo self-intersections in the ROI (0: only report them)")
       ->default_val(6);

@@ -7,6 +7,8 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
+#include <cstdio>
+#include <cstdlib>
 
 #include "engine/src/mesh_view.hpp"
 #include "engine/src/model_access.hpp"
@@ -15,6 +17,7 @@
 #include "kernels/deform/relax.hpp"
 #include "kernels/edit/edit_mesh.hpp"
 #include "kernels/edit/embed.hpp"
+#include "kernels/edit/local_remesh.hpp"
 #include "kernels/geometry/measures.hpp"
 #include "kernels/geometry/tri_tri_intersect.hpp"
 #include "kernels/polyline/preprocess.hpp"
@@ -65,6 +68,18 @@ double face_volume6(const std::array<double, 3>& o, const std::array<double, 3>&
   const double bx = b[0] - o[0], by = b[1] - o[1], bz = b[2] - o[2];
   const double cx = c[0] - o[0], cy = c[1] - o[1], cz = c[2] - o[2];
   return ax * (by * cz - bz * cy) - ay * (bx * cz - bz * cx) + az * (bx * cy - by * cx);
+}
+
+// The smallest angle (degrees) of the listed faces.
+double min_angle_of(const Mesh& mesh, const std::vector<uint32_t>& faces) {
+  double worst = 180;
+  for (uint32_t f : faces) {
+    const uint32_t a = mesh.tri[3 * f], b = mesh.tri[3 * f + 1], c = mesh.tri[3 * f + 2];
+    const double pa[3] = {mesh.x[a], mesh.y[a], mesh.z[a]}, pb[3] = {mesh.x[b], mesh.y[b], mesh.z[b]},
+                 pc[3] = {mesh.x[c], mesh.y[c], mesh.z[c]};
+    worst = std::min(worst, triangle_min_angle_deg(pa, pb, pc));
+  }
+  return worst;
 }
 
 }  // namespace
@@ -119,6 +134,20 @@ ControlPolylines without_polylines(const ControlPolylines& cl, const std::vector
   }
   number_nodes(out);
   return out;
+}
+
+// The remesh's target edge length near the control lines: their point spacing (the median
+// distance between consecutive control points), which is the resolution the user drew at,
+// kept within [0.1, 1] mean edge lengths of the mesh (a line digitised every centimetre must not
+// refine a whole ROI to centimetres).
+double remesh_target(const ControlPolylines& cl, double mean_edge) {
+  std::vector<double> d;
+  for (uint32_t l = 0; l < cl.num_polylines(); ++l)
+    for (uint32_t i = cl.start[l]; i + 1 < cl.start[l + 1]; ++i)
+      d.push_back(std::hypot(cl.x[i + 1] - cl.x[i], cl.y[i + 1] - cl.y[i], cl.z[i + 1] - cl.z[i]));
+  if (d.empty()) return mean_edge;
+  std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
+  return std::clamp(d[d.size() / 2], 0.1 * mean_edge, mean_edge);
 }
 
 Where locate(const ControlPolylines& cl, uint32_t i) {
@@ -299,6 +328,15 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
       throw ConstraintError(s.str());
     }
   }
+  if (std::getenv("LODE_DEBUG_PROJ")) {
+    for (uint32_t l = 0; l < clp->num_polylines(); ++l)
+      for (uint32_t i = clp->start[l]; i + 1 < clp->start[l + 1]; ++i) {
+        const auto& a = proj[i].point; const auto& b = proj[i + 1].point;
+        const double dp = std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+        const double dc = std::hypot(clp->x[i] - clp->x[i + 1], clp->y[i] - clp->y[i + 1], clp->z[i] - clp->z[i + 1]);
+        if (dp > 2 * dc + 1e-9) fprintf(stderr, "jump l%u i%u dc %g dp %g dist %g %g\n", l, i - clp->start[l], dc, dp, proj[i].distance, proj[i+1].distance);
+      }
+  }
   clock.stage("projection", 0.2);
   const ControlPolylines& cl = *clp;
   rep.polylines = cl.num_polylines();
@@ -320,6 +358,9 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
     // 3. Embed the projective polylines.
     EmbedParams ep;
     ep.snap_fraction = params.snap_fraction;
+    ep.max_merge_gap = params.crossing_tolerance >= 0 ? std::min(params.crossing_tolerance, params.max_crossing_gap)
+                                                      : params.max_crossing_gap;
+    ep.priority = params.crossing_priority;
     const EmbedResult er = embed_polylines(em, cl.view(), cl.key, proj, ep);
     if (!er.conflicts.empty()) {
       if (opts.conflicting)
@@ -336,6 +377,10 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
         s << ": " << c.what << "]";
       }
       throw ConstraintError(s.str());
+    }
+    for (const EmbedMerge& mg : er.merges) {
+      rep.crossing_merges.push_back({cl.source[mg.polyline], mg.segment, cl.source[mg.other_polyline], mg.other_segment, mg.at, mg.gap});
+      rep.max_crossing_gap = std::max(rep.max_crossing_gap, mg.gap);
     }
     rep.face_splits = er.face_splits;
     rep.edge_splits = er.edge_splits;
@@ -373,6 +418,12 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
         radius[k] = params.rings + static_cast<uint32_t>(std::ceil(params.adaptive_factor * d / md.mean_edge));
       }
     }
+    if (std::getenv("LODE_DEBUG_PROJ")) {
+      for (std::size_t k = 0; k < er.chain.size(); ++k) {
+        const double d = std::sqrt(ux[k] * ux[k] + uy[k] * uy[k] + uz[k] * uz[k]);
+        if (d > 30) fprintf(stderr, "chain k%zu v%u poly %u disp %g\n", k, er.chain[k], er.chain_polyline[k], d);
+      }
+    }
     std::vector<uint8_t> blocked;
     if (!params.force_out.empty()) {
       blocked.assign(nv, 0);
@@ -391,6 +442,67 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
     rep.rings = params.rings;
     clock.stage("roi", 0.45);
 
+    // The faces around the ROI, each once (listed from its lowest-id ROI vertex); the volume
+    // changes only on them. Listed before the remesh (its splits and flips keep every face
+    // around the ROI around it) and again after it.
+    auto faces_around = [&](const std::vector<uint32_t>& verts) {
+      std::vector<uint32_t> out;
+      if (8 * verts.size() < mesh.num_faces()) {
+        md.mark.resize(mesh.num_vertices(), 0);
+        for (uint32_t v : verts) md.mark[v] = 1;
+        for (uint32_t v : verts)
+          for_each_fan_corner(md.ct, v, [&](uint32_t c) {
+            const uint32_t f = face_of(c);
+            uint32_t lowest = kNoVertex;
+            for (int k = 0; k < 3; ++k) {
+              const uint32_t w = mesh.tri[3 * f + k];
+              if (md.mark[w]) lowest = std::min(lowest, w);
+            }
+            if (lowest == v) out.push_back(f);
+          });
+        for (uint32_t v : verts) md.mark[v] = 0;
+        std::sort(out.begin(), out.end());
+      } else {
+        // A region of a large part of the mesh (snapping makes one of most of it): a face mark and
+        // one pass over it list the faces in order in O(faces), where sorting ~100k ids took 8 ms.
+        std::vector<uint8_t> in(mesh.num_faces(), 0);
+        for (uint32_t v : verts) for_each_fan_corner(md.ct, v, [&](uint32_t c) { in[face_of(c)] = 1; });
+        for (std::size_t f = 0; f < in.size(); ++f)
+          if (in[f]) out.push_back(static_cast<uint32_t>(f));
+      }
+      return out;
+    };
+    std::vector<uint32_t> roi_faces = faces_around(roi);
+    auto roi_volume6 = [&] {
+      double s6 = 0;
+      for (uint32_t f : roi_faces) {
+        const uint32_t a = mesh.tri[3 * f], b = mesh.tri[3 * f + 1], c = mesh.tri[3 * f + 2];
+        s6 += face_volume6(md.origin, {mesh.x[a], mesh.y[a], mesh.z[a]}, {mesh.x[b], mesh.y[b], mesh.z[b]},
+                           {mesh.x[c], mesh.y[c], mesh.z[c]});
+      }
+      return s6;
+    };
+    const double roi_volume6_before = roi_volume6();
+    rep.roi_min_angle_before_deg = min_angle_of(mesh, roi_faces);
+
+    // 4b. Local remesh of the ROI (Li et al.'s reconstruction step, made local): long edges split
+    // toward the control lines' spacing, flips, tangential relaxation back onto the surface, the
+    // chains and everything outside the ROI untouched, so the Laplacian below works on
+    // well-shaped triangles. The new vertices join the ROI.
+    LocalRemeshParams rmp;
+    if (params.remesh) {
+      rmp.target_edge = remesh_target(cl, md.mean_edge);
+      rmp.max_edge = std::max(rmp.target_edge, md.mean_edge);
+      const LocalRemeshStats rs = remesh_region(em, roi, er.chain, er.chain_edges, rmp);
+      rep.remesh_splits += rs.splits;
+      rep.remesh_flips += rs.flips;
+      rep.remesh_moves += rs.moves;
+      md.target.ensure(mesh.num_vertices());
+      rep.roi_vertices = roi.size();
+      roi_faces = faces_around(roi);
+    }
+    clock.stage("remesh", 0.5);
+
     // 5. Constrained deformation.
     DeformParams dp;
     dp.energy = params.energy == Energy::bilaplacian ? DeformEnergy::bilaplacian : DeformEnergy::laplacian;
@@ -406,44 +518,7 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
     rep.energy = params.energy == Energy::bilaplacian ? "bilaplacian" : "laplacian";
     rep.weights = params.weights == Weights::uniform ? "uniform" : "cotangent";
     rep.solver = std::string(backend_name(SpdSolver(dp.backend).backend()));
-    // The faces around the ROI, each once (listed from its lowest-id ROI vertex); the volume
-    // changes only on them.
-    std::vector<uint32_t> roi_faces;
-    if (8 * roi.size() < mesh.num_faces()) {
-      md.mark.resize(mesh.num_vertices(), 0);
-      for (uint32_t v : roi) md.mark[v] = 1;
-      for (uint32_t v : roi)
-        for_each_fan_corner(md.ct, v, [&](uint32_t c) {
-          const uint32_t f = face_of(c);
-          uint32_t lowest = kNoVertex;
-          for (int k = 0; k < 3; ++k) {
-            const uint32_t w = mesh.tri[3 * f + k];
-            if (md.mark[w]) lowest = std::min(lowest, w);
-          }
-          if (lowest == v) roi_faces.push_back(f);
-        });
-      for (uint32_t v : roi) md.mark[v] = 0;
-      std::sort(roi_faces.begin(), roi_faces.end());
-    } else {
-      // A region of a large part of the mesh (snapping makes one of most of it): a face mark and
-      // one pass over it list the faces in order in O(faces), where sorting ~100k ids took 8 ms.
-      std::vector<uint8_t> in(mesh.num_faces(), 0);
-      for (uint32_t v : roi) for_each_fan_corner(md.ct, v, [&](uint32_t c) { in[face_of(c)] = 1; });
-      for (std::size_t f = 0; f < in.size(); ++f)
-        if (in[f]) roi_faces.push_back(static_cast<uint32_t>(f));
-    }
-    auto roi_volume6 = [&] {
-      double s6 = 0;
-      for (uint32_t f : roi_faces) {
-        const uint32_t a = mesh.tri[3 * f], b = mesh.tri[3 * f + 1], c = mesh.tri[3 * f + 2];
-        s6 += face_volume6(md.origin, {mesh.x[a], mesh.y[a], mesh.z[a]}, {mesh.x[b], mesh.y[b], mesh.z[b]},
-                           {mesh.x[c], mesh.y[c], mesh.z[c]});
-      }
-      return s6;
-    };
-    const double roi_volume6_before = roi_volume6();
-    std::vector<uint32_t> roi_sorted(roi);
-    std::sort(roi_sorted.begin(), roi_sorted.end());
+
     // Apply: deformation points land exactly on their targets; free vertices move by u.
     moved_backup.reserve(roi.size());
     std::vector<uint8_t>& moved_mark = md.moved;
@@ -472,7 +547,24 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
       const double dx = now[0] - old[0], dy = now[1] - old[1], dz = now[2] - old[2];
       rep.max_displacement = std::max(rep.max_displacement, std::sqrt(dx * dx + dy * dy + dz * dz));
     }
-    clock.stage("deform", 0.75);
+    clock.stage("deform", 0.7);
+
+    // 5b. Where the deformation stretched or sheared triangles: the same remesh on the deformed
+    // surface (projection onto it as it now is), the chains in place.
+    if (params.remesh) {
+      LocalRemeshParams post = rmp;
+      const LocalRemeshStats rs = remesh_region(em, roi, er.chain, er.chain_edges, post);
+      rep.remesh_splits += rs.splits;
+      rep.remesh_flips += rs.flips;
+      rep.remesh_moves += rs.moves;
+      md.target.ensure(mesh.num_vertices());
+      rep.roi_vertices = roi.size();
+      roi_faces = faces_around(roi);
+    }
+    rep.roi_min_angle_after_deg = min_angle_of(mesh, roi_faces);
+    std::vector<uint32_t> roi_sorted(roi);
+    std::sort(roi_sorted.begin(), roi_sorted.end());
+    clock.stage("remesh_after", 0.75);
 
     // 6. The spatial index follows the edit; then measure the result on it.
     scene_replaced = true;

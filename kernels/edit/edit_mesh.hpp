@@ -4,7 +4,9 @@
 // stable, which is what lets an update promise bit-identical vertices outside its region.
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "kernels/core/mesh_view.hpp"
@@ -19,6 +21,7 @@ struct EditJournal {
   std::size_t vertices = 0, faces = 0;  ///< sizes when the journal started
   std::vector<std::pair<uint32_t, uint32_t>> tri, opp, vcorner;
   std::vector<std::pair<uint32_t, EdgeStatus>> status;
+  std::vector<std::pair<uint32_t, std::array<double, 3>>> position;  ///< moves made with move_vertex
 };
 
 struct EditMesh {
@@ -60,6 +63,18 @@ uint32_t split_edge(EditMesh& m, uint32_t c, double px, double py, double pz);
 /// and (e, d, a), keeping their ids and orientation. Refused (false, nothing changed) when the
 /// edge is not manifold, a == e, or a-e is already an edge.
 bool flip_edge(EditMesh& m, uint32_t c);
+
+/// Replaces the faces `faces` (distinct ids) by the triangles `tri` (3 vertex ids each, at least
+/// as many as `faces`, oriented like them): the first ones take the old ids, the rest are
+/// appended. The new triangles must tile the same region: every edge of theirs is shared with
+/// exactly one other new triangle, or is an edge (unsplit) of a replaced face, which keeps its
+/// link across to the face beyond (and its status). opp, edge_status and vcorner are relinked
+/// for every corner and vertex involved. Returns false, changing nothing, when that does not
+/// hold (an edge of the new triangles matched by neither).
+bool replace_faces(EditMesh& m, std::span<const uint32_t> faces, std::span<const uint32_t> tri);
+
+/// Moves vertex v to p, recording its old position in the journal (roll_back restores it).
+void move_vertex(EditMesh& m, uint32_t v, double px, double py, double pz);
 
 /// The corner c at vertex a whose next vertex is b (the half-edge a -> b is opposite
 /// prev(c)), found by walking a's fan; kNoCorner when a and b share no face in that fan.

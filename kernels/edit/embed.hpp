@@ -1,20 +1,33 @@
-// Embedding of the projective polylines into the mesh (Li et al. 2021 section 2.3, made
-// exact): every deformation point becomes a mesh vertex (the paper's three cases, Figure 4:
-// at a vertex, on an edge -> edge split, inside a face -> face split), and consecutive
-// deformation points are joined by a chain of mesh edges found by cutting the surface with the
-// plane through the two deformation points and the midpoint of their control points (the
-// pseudo-cut surface, Figure 5), inserting a vertex wherever the cut crosses an edge. Each chain
-// vertex gets a target on its control segment (by arc length), each deformation point exactly
-// its control point. Snapping to an existing vertex within a relative tolerance avoids slivers.
+// Embedding of the projective polylines into the mesh (Li et al. 2021 section 2.3, made exact
+// and unconditional): every control point becomes a mesh vertex (the paper's three cases,
+// Figure 4: at a vertex, on an edge, inside a face) and every control segment a chain of mesh
+// edges, whatever the triangles (needles, slivers, fans of hundreds of faces, triangles much
+// larger or smaller than the sample interval).
 //
-// Matching is one-to-one: two control points never share a vertex. A control point whose
-// projection falls on a vertex another control point already owns is given its own vertex on
-// the chain next to it. Where the chain of one control polyline would have to cross the chain
-// of another (their projective polylines cross although the control polylines do not), the
-// crossing is reported with the polyline and segment, not silently merged.
+// Method: (1) each control point's projection is placed on the input mesh (snapped to a vertex
+// or an edge within snap_fraction of its face's size, one-to-one: a point whose place another
+// control point already has takes its exact projection, or a place on the traced path between
+// its neighbours); (2) between consecutive control points the surface is traced, on the input
+// mesh, along its normal section (the plane through the two projections that holds the
+// surface normal there; each vertex's side of it evaluated once, a vertex on the plane counting
+// as above it, so the trace never branches), giving the projective polyline as points on edges;
+// a trace that does not arrive falls back to a shortest edge path; (3) every face the
+// projective polylines touch is triangulated anew in its own plane, a constrained Delaunay
+// triangulation (exact orient2d) of its corners, the points on its edges (shared with the face
+// beyond, so no T-junction) and inside it, with the projective polylines as constraints; (4)
+// the chains are read off the constraints, each chain vertex given a target on its control
+// segment by arc length.
+//
+// Where two projective polylines cross on the mesh although the control polylines do not meet
+// (a cross-section and a long-section digitised separately), the crossing becomes one shared
+// node whose target is the midpoint of the closest points of the two control segments (or, with
+// `priority`, the point of the polyline given first); each such merge is reported with the gap
+// it closed, and gaps above max_merge_gap are refused as conflicts.
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <string>
 #include <vector>
@@ -26,19 +39,20 @@
 namespace lode::kernels {
 
 struct EmbedParams {
-  /// Fraction of the local edge length within which a deformation point or a cut crossing is
-  /// snapped to an existing vertex instead of creating a sliver.
+  /// Fraction of the local face size within which a control point's projection is snapped to
+  /// an existing vertex or edge instead of making slivers.
   double snap_fraction = 0.15;
-  /// The same for the crossings of the pseudo-cut with edges. Kept small: a cut snapped to a
-  /// vertex off its plane makes the chain zigzag, and straightening it onto the control line
-  /// can fold the thin triangles beside it.
-  double cut_snap_fraction = 0.02;
+  /// Crossings of projective polylines whose control polylines are farther apart than this are
+  /// refused (a conflict) instead of merged into one node.
+  double max_merge_gap = std::numeric_limits<double>::infinity();
+  /// A merged node goes onto the polyline given first (lower index) instead of the midpoint.
+  bool priority = false;
   /// Control points closer than this many face sizes (along the polyline) to the previous
-  /// anchor are placed on the chain instead of by their own projection. 0: every point is an
-  /// anchor.
+  /// anchor are placed on the traced path between anchors instead of by their own projection.
+  /// 0: every point is an anchor.
   double anchor_spacing = 0.75;
-  /// Bound on the plane-cut walk between two deformation points, in edges crossed.
-  std::size_t max_walk_steps = 4096;
+  /// Bound on one trace, in faces crossed.
+  std::size_t max_trace_steps = 100000;
 };
 
 struct EmbedConflict {
@@ -48,23 +62,34 @@ struct EmbedConflict {
   std::string what;
 };
 
+/// A crossing of two projective polylines made one node.
+struct EmbedMerge {
+  uint32_t polyline = 0, segment = 0, other_polyline = 0, other_segment = 0;
+  std::array<double, 3> at{0, 0, 0};  ///< the node's target
+  double gap = 0;                     ///< distance between the two control segments there
+};
+
 struct EmbedResult {
   std::vector<uint32_t> control_vertex;  ///< per control point: its mesh vertex
   std::vector<uint32_t> chain;           ///< every chain vertex once (control vertices included), in order laid
   std::vector<double> target;            ///< 3 per chain vertex: where it must go
   std::vector<uint32_t> chain_polyline;  ///< per chain vertex: the control polyline it belongs to (first one)
   std::vector<uint64_t> chain_edges;     ///< edges laid by chains, (min id << 32 | max id), sorted
-  std::size_t face_splits = 0, edge_splits = 0, snapped_to_vertex = 0, shared_vertices = 0;
+  std::size_t face_splits = 0;           ///< faces triangulated anew
+  std::size_t edge_splits = 0;           ///< points placed on input edges
+  std::size_t snapped_to_vertex = 0;     ///< control points placed at an input vertex
+  std::size_t shared_vertices = 0;       ///< chain vertices met by several chains with one target
   std::size_t separated_faces = 0;       ///< faces with three chain vertices split apart
-  std::size_t walk_fallbacks = 0;        ///< segments joined by a shortest edge path instead of the plane cut
+  std::size_t walk_fallbacks = 0;        ///< segments joined by a shortest edge path instead of the trace
+  std::size_t deferred_points = 0;       ///< control points placed on the traced path between their neighbours
+  std::vector<EmbedMerge> merges;
   std::vector<EmbedConflict> conflicts;
 };
 
-/// Embeds control polylines `lines` into `m` (`key`: per point, non-zero for key nodes, which
-/// always get their own projection; may be empty), given each control point's projection `proj` on
-/// the mesh as it was before this call (faces of m as passed in). Control points with
-/// bit-identical coordinates (crossings made shared nodes by preprocessing) share one vertex.
-/// Precondition: every proj[i].where != Location::none; m is manifold around the projections.
+/// Embeds control polylines `lines` into `m` (`key`: per point, non-zero for key nodes; may be
+/// empty), given each control point's projection `proj` on the mesh as passed in. Control points
+/// with bit-identical coordinates (crossings made shared nodes by preprocessing) share one
+/// vertex. Precondition: every proj[i].where != Location::none.
 EmbedResult embed_polylines(EditMesh& m, const PolylinesView& lines, std::span<const uint8_t> key,
                             std::span<const SurfacePoint> proj, const EmbedParams& params);
 

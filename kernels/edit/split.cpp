@@ -1,7 +1,9 @@
 // Face and edge splits on the corner table (Rossignac's corner operators), patching opp,
 // vcorner and edge_status locally. The corner bookkeeping is derived in comments once, because
 // every later edit relies on it being exactly right.
+#include <algorithm>
 #include <cassert>
+#include <unordered_map>
 
 #include "kernels/edit/edit_mesh.hpp"
 #include "kernels/topology/neighbourhood.hpp"
@@ -163,7 +165,99 @@ void begin_journal(EditMesh& m, EditJournal& j) {
   m.journal = &j;
 }
 
+bool replace_faces(EditMesh& m, std::span<const uint32_t> faces, std::span<const uint32_t> tri) {
+  const std::size_t nnew = tri.size() / 3;
+  if (nnew < faces.size()) return false;
+  auto key = [](uint32_t a, uint32_t b) { return (uint64_t{a} << 32) | b; };
+  // The outline: each replaced face's half-edges with what lies across them.
+  struct Across {
+    uint32_t opp;
+    EdgeStatus status;
+  };
+  std::unordered_map<uint64_t, Across> outline;
+  std::unordered_map<uint32_t, uint8_t> replaced;
+  for (uint32_t f : faces) replaced.emplace(f, 1);
+  std::vector<uint32_t> touched_vertices;
+  for (uint32_t f : faces)
+    for (uint32_t k = 0; k < 3; ++k) {
+      const uint32_t c = 3 * f + k;
+      const uint32_t a = m.tri[next_corner(c)], b = m.tri[prev_corner(c)];
+      const uint32_t o = m.ct.opp[c];
+      // Edges between two replaced faces are inner edges: the new triangles pair them up.
+      if (o != kNoCorner && replaced.count(face_of(o))) continue;
+      outline.emplace(key(a, b), Across{o, m.ct.edge_status[c]});
+      touched_vertices.push_back(m.tri[c]);
+    }
+  // Half-edges of the new triangles, and the check that each pairs with a twin or the outline.
+  std::unordered_map<uint64_t, uint32_t> half;  // (a, b) -> local corner index
+  for (std::size_t t = 0; t < nnew; ++t)
+    for (uint32_t k = 0; k < 3; ++k) {
+      const uint32_t a = tri[3 * t + (k + 1) % 3], b = tri[3 * t + (k + 2) % 3];
+      if (!half.emplace(key(a, b), static_cast<uint32_t>(3 * t + k)).second) return false;
+    }
+  for (const auto& [hk, lc] : half) {
+    const uint32_t a = static_cast<uint32_t>(hk >> 32), b = static_cast<uint32_t>(hk & 0xffffffffu);
+    if (!half.count(key(b, a)) && !outline.count(key(a, b))) return false;
+  }
+  for (const auto& [hk, x] : outline)
+    if (!half.count(hk)) return false;  // the new triangles leave a gap at the outline
+  // Global corner of each local corner.
+  std::vector<uint32_t> gcorner(3 * nnew);
+  for (std::size_t t = 0; t < nnew; ++t) {
+    uint32_t f;
+    if (t < faces.size()) {
+      f = faces[t];
+      for (uint32_t k = 0; k < 3; ++k) set_tri(m, 3 * f + k, tri[3 * t + k]);
+    } else {
+      f = append_face(m, tri[3 * t], tri[3 * t + 1], tri[3 * t + 2]);
+    }
+    for (uint32_t k = 0; k < 3; ++k) gcorner[3 * t + k] = 3 * f + k;
+  }
+  for (const auto& [hk, lc] : half) {
+    const uint32_t a = static_cast<uint32_t>(hk >> 32), b = static_cast<uint32_t>(hk & 0xffffffffu);
+    const uint32_t c = gcorner[lc];
+    auto twin = half.find(key(b, a));
+    if (twin != half.end()) {
+      set_opp(m, c, gcorner[twin->second]);
+      set_status(m, c, EdgeStatus::manifold);
+    } else {
+      const Across& x = outline.at(key(a, b));
+      set_opp(m, c, x.opp);
+      set_status(m, c, x.status);
+      if (x.opp != kNoCorner) set_opp(m, x.opp, c);
+    }
+  }
+  // Fan starts: any corner of the vertex among the new triangles, walked back to the border.
+  for (std::size_t t = 0; t < nnew; ++t)
+    for (uint32_t k = 0; k < 3; ++k) touched_vertices.push_back(tri[3 * t + k]);
+  std::sort(touched_vertices.begin(), touched_vertices.end());
+  touched_vertices.erase(std::unique(touched_vertices.begin(), touched_vertices.end()), touched_vertices.end());
+  std::unordered_map<uint32_t, uint32_t> some_corner;
+  for (std::size_t t = 0; t < nnew; ++t)
+    for (uint32_t k = 0; k < 3; ++k) some_corner.try_emplace(tri[3 * t + k], gcorner[3 * t + k]);
+  for (uint32_t v : touched_vertices) {
+    auto it = some_corner.find(v);
+    uint32_t c = it != some_corner.end() ? it->second : m.ct.vcorner[v];
+    if (c == kNoCorner || m.tri[c] != v) continue;  // an outline vertex whose corners all stay put
+    const uint32_t first = c;
+    for (uint32_t steps = 0; steps < (1u << 20); ++steps) {
+      const uint32_t p = swing_prev(m.ct, c);
+      if (p == kNoCorner || p == first) break;
+      c = p;
+    }
+    if (m.ct.vcorner[v] != c) set_vcorner(m, v, c);
+  }
+  return true;
+}
+
+void move_vertex(EditMesh& m, uint32_t v, double px, double py, double pz) {
+  if (m.journal && v < m.journal->vertices) m.journal->position.push_back({v, {m.x[v], m.y[v], m.z[v]}});
+  m.x[v] = px, m.y[v] = py, m.z[v] = pz;
+}
+
 void roll_back(EditMesh& m, EditJournal& j) {
+  for (auto it = j.position.rbegin(); it != j.position.rend(); ++it)
+    m.x[it->first] = it->second[0], m.y[it->first] = it->second[1], m.z[it->first] = it->second[2];
   for (auto it = j.tri.rbegin(); it != j.tri.rend(); ++it) m.tri[it->first] = it->second;
   for (auto it = j.opp.rbegin(); it != j.opp.rend(); ++it) m.ct.opp[it->first] = it->second;
   for (auto it = j.status.rbegin(); it != j.status.rend(); ++it) m.ct.edge_status[it->first] = it->second;

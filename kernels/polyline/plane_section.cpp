@@ -167,27 +167,103 @@ SectionStats plane_section(const MeshView& m, const Plane& plane, SectionLines& 
   return st;
 }
 
+namespace {
+
+// Removes the small loops an offset makes where it folds over itself (the swallowtails of
+// concave corners pushed out, convex ones pushed in): wherever two segments at most `window`
+// apart along the line cross, the points between are replaced by the crossing. In the plane's
+// 2D frame (e1, e2).
+void remove_offset_loops(std::vector<Vec3d>& p, bool closed, const Vec3d& e1, const Vec3d& e2) {
+  const std::size_t window = 64;
+  auto uv = [&](const Vec3d& v) { return std::array<double, 2>{dot(v, e1), dot(v, e2)}; };
+  for (int pass = 0; pass < 4; ++pass) {
+    bool any = false;
+    const std::size_t k = p.size();
+    if (k < 4) return;
+    const std::size_t segs = closed ? k : k - 1;
+    std::vector<uint8_t> drop(k, 0);
+    std::vector<std::pair<std::size_t, Vec3d>> insert;  // after point i, this point
+    for (std::size_t i = 0; i < segs; ++i) {
+      if (drop[i] || drop[(i + 1) % k]) continue;
+      const auto a0 = uv(p[i]), a1 = uv(p[(i + 1) % k]);
+      for (std::size_t d = 2; d <= window && d < segs - 1; ++d) {
+        const std::size_t j = closed ? (i + d) % k : i + d;
+        if (!closed && j >= segs) break;
+        const auto b0 = uv(p[j]), b1 = uv(p[(j + 1) % k]);
+        const double rx = a1[0] - a0[0], ry = a1[1] - a0[1], sx = b1[0] - b0[0], sy = b1[1] - b0[1];
+        const double den = rx * sy - ry * sx;
+        if (den == 0) continue;
+        const double qx = b0[0] - a0[0], qy = b0[1] - a0[1];
+        const double t = (qx * sy - qy * sx) / den, u = (qx * ry - qy * rx) / den;
+        if (!(t > 0 && t < 1 && u > 0 && u < 1)) continue;
+        const Vec3d x = p[i] + t * (p[(i + 1) % k] - p[i]);
+        for (std::size_t m = 1; m <= d; ++m) drop[(i + m) % k] = 1;
+        insert.push_back({i, x});
+        any = true;
+        break;
+      }
+    }
+    if (!any) return;
+    std::vector<Vec3d> out;
+    std::size_t ins = 0;
+    std::sort(insert.begin(), insert.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (std::size_t i = 0; i < k; ++i) {
+      if (!drop[i]) out.push_back(p[i]);
+      while (ins < insert.size() && insert[ins].first == i) out.push_back(insert[ins++].second);
+    }
+    p = std::move(out);
+  }
+}
+
+}  // namespace
+
 void offset_section_lines(SectionLines& l, std::size_t first, const Plane& plane, double distance) {
   const Vec3d n = unit({plane.normal[0], plane.normal[1], plane.normal[2]});
+  // An in-plane frame for the loop cleanup.
+  const Vec3d helper = std::fabs(n.x) < 0.9 ? Vec3d{1, 0, 0} : Vec3d{0, 1, 0};
+  const Vec3d e1 = unit(cross(n, helper)), e2 = cross(n, e1);
+  SectionLines out;
+  out.x.assign(l.x.begin(), l.x.begin() + l.start[first]);
+  out.y.assign(l.y.begin(), l.y.begin() + l.start[first]);
+  out.z.assign(l.z.begin(), l.z.begin() + l.start[first]);
+  out.start.assign(l.start.begin(), l.start.begin() + static_cast<std::ptrdiff_t>(first) + 1);
+  out.closed.assign(l.closed.begin(), l.closed.begin() + static_cast<std::ptrdiff_t>(first));
   for (std::size_t q = first; q < l.num_polylines(); ++q) {
     const std::size_t b = l.start[q], e = l.start[q + 1], k = e - b;
-    if (k < 2) continue;
     const bool closed = l.closed[q] != 0;
-    const std::size_t segs = closed ? k : k - 1;
-    std::vector<Vec3d> o(segs);  // outward in-plane normal per segment
-    for (std::size_t i = 0; i < segs; ++i) o[i] = unit(cross(at(l, b + (i + 1) % k) - at(l, b + i), n));
-    std::vector<Vec3d> moved(k);
-    for (std::size_t i = 0; i < k; ++i) {
-      const bool has_prev = closed || i > 0, has_next = closed || i + 1 < k;
-      const Vec3d op = has_prev ? o[(i + segs - 1) % segs] : o[i];
-      const Vec3d on = has_next ? o[i % segs] : op;
-      Vec3d bis = unit(op + on);
-      if (squared_norm(bis) == 0) bis = on;
-      const double c = std::max(dot(bis, on), 0.25);
-      moved[i] = at(l, b + i) + (distance / c) * bis;
+    std::vector<Vec3d> moved;
+    if (k >= 2) {
+      const std::size_t segs = closed ? k : k - 1;
+      std::vector<Vec3d> o(segs);  // outward in-plane normal per segment
+      for (std::size_t i = 0; i < segs; ++i) o[i] = unit(cross(at(l, b + (i + 1) % k) - at(l, b + i), n));
+      for (std::size_t i = 0; i < k; ++i) {
+        const bool has_prev = closed || i > 0, has_next = closed || i + 1 < k;
+        const Vec3d op = has_prev ? o[(i + segs - 1) % segs] : o[i];
+        const Vec3d on = has_next ? o[i % segs] : op;
+        const Vec3d here = at(l, b + i);
+        Vec3d bis = unit(op + on);
+        if (squared_norm(bis) == 0) bis = on;
+        const double c = dot(bis, on);
+        // Turning away from the push (a convex corner pushed out, a concave one pushed in):
+        // a bevel, each segment's end moved along its own normal, where a mitre would be
+        // longer than twice the distance; otherwise the mitre.
+        const bool away = distance * dot(cross(op, on), n) > 0;
+        if (c < 0.5 && away) {
+          moved.push_back(here + distance * op);
+          moved.push_back(here + distance * on);
+        } else {
+          moved.push_back(here + (distance / std::max(c, 0.25)) * bis);
+        }
+      }
+      remove_offset_loops(moved, closed, e1, e2);
+    } else {
+      for (std::size_t i = b; i < e; ++i) moved.push_back(at(l, i));
     }
-    for (std::size_t i = 0; i < k; ++i) l.x[b + i] = moved[i].x, l.y[b + i] = moved[i].y, l.z[b + i] = moved[i].z;
+    for (const Vec3d& v : moved) out.x.push_back(v.x), out.y.push_back(v.y), out.z.push_back(v.z);
+    out.start.push_back(static_cast<uint32_t>(out.x.size()));
+    out.closed.push_back(l.closed[q]);
   }
+  l = std::move(out);
 }
 
 void resample_section_lines(SectionLines& l, std::size_t first, double step) {

@@ -53,8 +53,10 @@ struct SectionStats {
 SectionStats plane_section(const MeshView& m, const Plane& plane, SectionLines& out);
 
 /// Pushes every point of the polylines [first, out.num_polylines()) within `plane` by `distance`
-/// along the outward in-plane normal (negative: inward): at a point, along the bisector of its
-/// two segments' normals, lengthened so each segment moves by `distance` (mitre, at most 4x).
+/// along the outward in-plane normal (negative: inward): each segment moves by `distance`; at a
+/// point, along the bisector of its two segments' normals (a mitre), or, at a corner sharper
+/// than 120 degrees that the push opens up, one point per segment (a bevel, no spike). The small
+/// loops where the pushed line folds over itself (sharp corners the push closes) are cut out.
 void offset_section_lines(SectionLines& lines, std::size_t first, const Plane& plane, double distance);
 
 /// Resamples the polylines [first, ...) at arc-length `step`: each polyline gets

@@ -35,9 +35,17 @@ struct UpdateParams {
   double simplify_tolerance = 0.001;
   /// Turning angle (degrees) above which a polyline vertex is a corner and kept exactly.
   double corner_angle_deg = 30;
-  /// Distance (model units) within which control polylines cross or touch each other.
-  /// Negative: 2% of the mesh's mean edge length.
+  /// Distance (model units) within which control polylines cross or touch each other: they are
+  /// joined at a shared node by preprocessing. Negative: 2% of the mesh's mean edge length.
+  /// When >= 0 it is also the largest gap a crossing found on the mesh may close (below).
   double crossing_tolerance = -1;
+  /// Where two control polylines' images cross on the mesh although the lines do not meet (a
+  /// cross-section and a long-section digitised separately), the crossing becomes one shared
+  /// node; gaps above this (model units) are refused with ConstraintError naming both lines.
+  /// Infinity (the default): always merge, unless crossing_tolerance >= 0 sets it.
+  double max_crossing_gap = std::numeric_limits<double>::infinity();
+  /// A merged node goes onto the polyline given first instead of the midpoint of the two.
+  bool crossing_priority = false;
   /// Projection direction: unset = closest point; set = nearest hit along +-direction
   /// (falling back to the closest point where nothing is hit).
   std::optional<std::array<double, 3>> direction;
@@ -61,6 +69,11 @@ struct UpdateParams {
   /// found by relaxing the free ROI vertices around it (up to `repair_rounds` rounds; 0: only
   /// report).
   bool check_self_intersections = true;
+  /// Remesh the ROI locally before the deformation and again after it (split long edges toward
+  /// the control lines' point spacing, flip, relax tangentially back onto the surface; the
+  /// chains and everything outside the ROI untouched), so the solve works on well-shaped
+  /// triangles and the output has them. false: deform the mesh as the embedding leaves it.
+  bool remesh = true;
   int repair_rounds = 6;
   /// One-shot update() only: after the deformation, simplify to this fraction of the faces
   /// (Li et al. 2021 section 2.5) with everything within `simplify_lock_distance` of the control
@@ -71,17 +84,28 @@ struct UpdateParams {
   RunControl control;
 };
 
+/// A crossing of two control polylines' images on the mesh, made one node.
+struct CrossingMerge {
+  uint32_t polyline = 0, segment = 0, other_polyline = 0, other_segment = 0;  ///< input polylines, segments
+  std::array<double, 3> at{0, 0, 0};  ///< where the node goes
+  double gap = 0;                     ///< the distance between the two lines there (model units)
+};
+
 struct UpdateReport {
   std::size_t input_vertices = 0, input_faces = 0, output_vertices = 0, output_faces = 0;
   std::size_t faces_reoriented = 0;     ///< faces of the input turned to unify mixed face order
   std::size_t polylines = 0;            ///< control polylines after preprocessing
   std::size_t input_polylines = 0, duplicate_polylines_removed = 0, repeated_points_removed = 0;
   std::size_t crossings = 0;
+  std::vector<CrossingMerge> crossing_merges;  ///< crossings found on the mesh and merged
+  double max_crossing_gap = 0;                 ///< the largest gap one of them closed
   std::size_t samples = 0;              ///< control points after preprocessing
   std::size_t deformation_points = 0;   ///< distinct mesh vertices matched to control points
   std::size_t chain_vertices = 0;       ///< vertices on the projective polylines (targets)
   std::size_t face_splits = 0, edge_splits = 0, snapped_to_vertex = 0, walk_fallbacks = 0;
   std::size_t roi_vertices = 0, roi_components = 0;
+  std::size_t remesh_splits = 0, remesh_flips = 0, remesh_moves = 0;  ///< the ROI's local remesh
+  double roi_min_angle_before_deg = 0, roi_min_angle_after_deg = 0;   ///< smallest angle around the ROI
   double deform_assemble_s = 0, deform_factor_s = 0, deform_solve_s = 0;  ///< inside the deform stage (factor/solve summed over components)
   std::size_t deform_solver_bytes = 0;  ///< the ROI solver's systems and factors (kernels::DeformStats::solver_bytes)
   std::size_t vertices_moved = 0;

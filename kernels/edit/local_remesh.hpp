@@ -1,0 +1,62 @@
+// Local remeshing of a region of a mesh: Li et al. 2021's reconstruction step (section 2.4, a
+// global remesh there) made local, so that the region an update deforms has well-shaped
+// triangles before the Laplacian solve and again after it. The operators are those of Botsch &
+// Kobbelt 2004, "A remeshing approach to multiresolution modeling": split edges longer than
+// 4/3 of the target length, flip edges where that raises the smaller triangle angle, and move
+// free vertices tangentially toward their neighbours' centroid, then back onto the surface as
+// it was at the start (closest point), so the shape is kept while the triangles improve.
+//
+// Restricted to the region: only region vertices move, only edges with both ends in the region
+// are split or flipped, locked vertices (deformation points, chain vertices) never move and
+// locked edges (the chains) are never split or flipped, so every constraint the embedding laid
+// survives, and everything outside the region keeps its bits and its faces. No edge is
+// collapsed (vertex ids of the mesh stay stable); a short edge with a free end is lengthened by
+// the relaxation instead. The target length grows away from the locked vertices (geodesic
+// distance along edges), from `target_edge` at them to `max_edge`, so a dense control line on
+// a coarse mesh refines a band around it, not the whole region. Every change goes through the
+// EditMesh journal. Deterministic: edges and vertices are visited in a fixed order.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <span>
+#include <vector>
+
+#include "kernels/edit/edit_mesh.hpp"
+
+namespace lode::kernels {
+
+struct LocalRemeshParams {
+  double target_edge = 0;  ///< target length at the locked vertices (model units; <= 0: no splits)
+  double gradation = 0.5;  ///< growth of the target length per unit of distance from them
+  double max_edge = std::numeric_limits<double>::infinity();  ///< the target never exceeds this
+  int iterations = 3;      ///< rounds of split, flip and relax
+  int relax_sweeps = 2;    ///< relaxation sweeps per round
+  double relax_lambda = 0.6;
+  /// Flips only between faces whose normals differ by less than this (degrees): a flip across a
+  /// crease would change the surface.
+  double flip_crease_deg = 12;
+  bool split = true, flip = true, relax = true;
+  /// Project relaxed vertices onto the region's surface as it was when the call began.
+  bool project = true;
+  /// Split edges of a free vertex whose fan has faces more than this obtuse (degrees); 180: never.
+  double max_angle_deg = 180;
+};
+
+struct LocalRemeshStats {
+  std::size_t splits = 0, flips = 0, moves = 0, rejected_moves = 0;
+  std::size_t region_faces = 0;
+  double min_angle_before_deg = 180, min_angle_after_deg = 180;
+};
+
+/// Remeshes the faces around `region` (vertex ids; new vertices are appended to it). `locked`
+/// lists vertices that must not move, `locked_edges` edges (min id << 32 | max id, sorted) that
+/// must be neither split nor flipped.
+LocalRemeshStats remesh_region(EditMesh& m, std::vector<uint32_t>& region, std::span<const uint32_t> locked,
+                               std::span<const uint64_t> locked_edges, const LocalRemeshParams& params);
+
+/// The smallest angle (degrees) of the triangle (a, b, c); 0 for a degenerate one.
+double triangle_min_angle_deg(const double* a, const double* b, const double* c);
+
+}  // namespace lode::kernels
