@@ -72,8 +72,8 @@ def one_edit(args, mesh, axis, frac, offset, work, extra):
              "--step", str(args.step), "--out", str(lines), "--quiet"])
     if r.returncode != 0:
         return tag, "no-section", r.stderr.strip().splitlines()[-1:] or [""]
-    r = run([args.lode, "update", "--mesh", str(mesh), "--lines", str(lines), "--out", str(out), "--report", str(rep),
-             "--quiet"] + extra)
+    r = run([args.lode, "update", "--mesh", str(mesh), "--lines", str(lines), "--out", str(out), "--report", str(rep)]
+            + extra)
     msg = (r.stderr.strip().splitlines() or [""])[-1]
     if r.returncode != 0:
         # Exit 1 (ran, the result has defects) writes the output for inspection; exit 2 never.
@@ -81,7 +81,8 @@ def one_edit(args, mesh, axis, frac, offset, work, extra):
             return tag, "FAIL", [f"exit {r.returncode} but {out.name} was written"]
         if out.exists() and not args.keep:
             out.unlink()
-        return tag, f"exit{r.returncode}", [msg[:160]]
+        why = msg[msg.find("HAS DEFECTS"):] if "HAS DEFECTS" in msg else msg
+        return tag, f"exit{r.returncode}", [why[:200]]
     problems = []
     c = run([args.lode, "check", "--mesh", str(out), "--quiet"])
     if c.returncode != 0:
@@ -96,8 +97,9 @@ def one_edit(args, mesh, axis, frac, offset, work, extra):
     missing = sum(1 for p in read_csv_points(lines) if p not in outset)
     if report["snap_ratio"] != 1:
         problems.append(f"snap_ratio {report['snap_ratio']}")
-    if report["max_snap_gap"] > 1e-3:
-        problems.append(f"max_snap_gap {report['max_snap_gap']:.3g}")
+    merged = report["crossings_merged"]["max_gap"]
+    if report["max_snap_gap"] > 1e-3 + 0.5 * merged:
+        problems.append(f"max_snap_gap {report['max_snap_gap']:.3g} (merges closed at most {merged:.3g})")
     changed = sum(1 for a, b in zip(vin, vout) if a != b)
     if changed > report["roi_vertices"]:
         problems.append(f"{changed} input vertices changed, more than the ROI's {report['roi_vertices']}")

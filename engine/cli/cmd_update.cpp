@@ -55,6 +55,7 @@ Json update_report_json(const UpdateReport& r) {
   j["output_valid"] = {{"valid", r.output_valid},
                        {"closed", r.output_closed},
                        {"manifold", r.output_manifold},
+                       {"segments_covered", r.segments_covered},
                        {"self_intersecting_pairs_in_roi", r.self_intersecting_pairs},
                        {"self_intersections_found", r.self_intersections_found},
                        {"self_intersections_fixed", r.self_intersections_fixed},
@@ -74,8 +75,30 @@ std::string update_summary(const UpdateReport& r) {
     << " deformation points, " << r.chain_vertices << " chain vertices; ROI " << r.roi_vertices << " vertices ("
     << r.rings << " rings), " << r.vertices_moved << " moved, max displacement " << r.max_displacement
     << "; snap ratio " << r.snap_ratio << ", max gap " << r.max_snap_gap << "; volume " << r.volume_before << " -> "
-    << r.volume_after << "; output " << (r.output_valid ? "valid" : "HAS DEFECTS") << "; "
-    << r.timings_s.back().second << " s";
+    << r.volume_after << "; output " << (r.output_valid ? "valid" : "HAS DEFECTS");
+  if (!r.output_valid) {
+    // Why, in the user's words.
+    std::vector<std::string> why;
+    if (r.self_intersecting_pairs)
+      why.push_back(std::to_string(r.self_intersecting_pairs) +
+                    " self-intersecting face pairs left in the ROI (the edit runs the surface into itself, or into "
+                    "another part of the body)");
+    if (!r.output_closed) why.push_back("the output is not closed");
+    if (!r.output_manifold) why.push_back("the output is not manifold");
+    if (!r.segments_covered) {
+      std::ostringstream g;
+      g.precision(4);
+      g << "control segments lie up to " << r.max_snap_gap << " off the output";
+      why.push_back(g.str());
+    }
+    s << " (";
+    for (std::size_t k = 0; k < why.size(); ++k) s << (k ? "; " : "") << why[k];
+    s << ")";
+  }
+  if (!r.crossing_merges.empty())
+    s << "; " << r.crossing_merges.size() << " crossing(s) of lines on the mesh merged into shared nodes (largest gap "
+      << r.max_crossing_gap << ")";
+  s << "; " << r.timings_s.back().second << " s";
   return s.str();
 }
 

@@ -592,7 +592,8 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
     {
       std::vector<double> qx, qy, qz;
       // At the control points the gap is their distance to their own vertex (measured above);
-      // between them, the worst place for a chain that left its segment is the middle.
+      // along each segment, points a tenth of a mean edge apart (4 to 64 of them) measured
+      // against the output surface: a chain that left its segment anywhere shows.
       for (uint32_t i = 0; i < np; ++i) {
         const uint32_t v = er.control_vertex[i];
         const double dx = mesh.x[v] - cl.x[i], dy = mesh.y[v] - cl.y[i], dz = mesh.z[v] - cl.z[i];
@@ -603,14 +604,19 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
         const uint32_t segs = cl.closed[l] ? e - s : e - s - 1;
         for (uint32_t k = 0; k < segs; ++k) {
           const uint32_t a = s + k, b = s + (k + 1) % (e - s);
-          qx.push_back(0.5 * (cl.x[a] + cl.x[b]));
-          qy.push_back(0.5 * (cl.y[a] + cl.y[b]));
-          qz.push_back(0.5 * (cl.z[a] + cl.z[b]));
+          const double len = std::hypot(cl.x[b] - cl.x[a], cl.y[b] - cl.y[a], cl.z[b] - cl.z[a]);
+          const int n = static_cast<int>(std::clamp(std::ceil(len / (0.1 * md.mean_edge)), 4.0, 64.0));
+          for (int j = 1; j <= n; ++j) {
+            const double t = static_cast<double>(j) / (n + 1);
+            qx.push_back(cl.x[a] + t * (cl.x[b] - cl.x[a]));
+            qy.push_back(cl.y[a] + t * (cl.y[b] - cl.y[a]));
+            qz.push_back(cl.z[a] + t * (cl.z[b] - cl.z[a]));
+          }
         }
       }
-      std::vector<SurfacePoint> gap(qx.size());
-      md.scene->closest_points(view(mesh), qx, qy, qz, gap);
-      for (const SurfacePoint& g : gap) rep.max_snap_gap = std::max(rep.max_snap_gap, g.distance);
+      std::vector<double> gap(qx.size());
+      md.scene->closest_distances(view(mesh), qx, qy, qz, gap);
+      for (double g : gap) rep.max_snap_gap = std::max(rep.max_snap_gap, g);
     }
 
     clock.stage("snap_metrics", 0.85);
@@ -771,7 +777,14 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
       rep.self_intersections_fixed = rep.self_intersections_found - std::min(rep.self_intersections_found, pairs.size());
       clock.stage("self_intersections", 0.95);
     }
-    rep.output_valid = rep.output_manifold && rep.self_intersecting_pairs == 0 && (rep.output_closed || !input_closed);
+    // Every control segment lies on the output, except by up to half the gap a reported merge
+    // of two crossing lines closed.
+    {
+      const double tol = 1e-6 * std::max(md.diagonal, 1.0);
+      rep.segments_covered = rep.max_snap_gap <= tol + 0.5 * rep.max_crossing_gap * (1 + 1e-9);
+    }
+    rep.output_valid = rep.output_manifold && rep.self_intersecting_pairs == 0 && (rep.output_closed || !input_closed) &&
+                       rep.segments_covered;
     // Volume: splits keep the surface, so only the ROI faces change it.
     rep.volume_after = md.volume + (roi_volume6() - roi_volume6_before) / 6.0;
     md.volume = rep.volume_after;

@@ -440,8 +440,10 @@ class Embedder {
     return edge_point_lo(lo, hi, t);
   }
   uint32_t edge_point_lo(uint32_t lo, uint32_t hi, double t) {
-    if (!(t > 0)) return vertex_point(lo);
-    if (!(t < 1)) return vertex_point(hi);
+    // Within 1e-9 of an end it is that end (a point a rounding away from a corner would make a
+    // triangle of no area, or turned over, in the face's triangulation).
+    if (!(t > 1e-9)) return vertex_point(lo);
+    if (!(t < 1 - 1e-9)) return vertex_point(hi);
     const auto k = std::make_pair(edge_key(lo, hi), std::bit_cast<uint64_t>(t));
     auto [it, inserted] = edge_point_.try_emplace(k, static_cast<uint32_t>(pts_.size()));
     if (inserted) {
@@ -607,7 +609,7 @@ class Embedder {
         const P3 ca = control(ia), cb = control(ib), cc = control(ic);
         const double along = dot(sub(cb, ca), sub(cc, cb));
         const P3 u = sub(pb, pa), w = sub(pc, pb);
-        if (along > 0 && dot(u, w) < 0) {
+        if (along > 0 && dot(u, w) < 0 && na > 3) {
           pts_[node_ip_[nb]].node = kNone;
           node_ip_[nb] = kNone;
           ++res_.deferred_points;
@@ -851,14 +853,28 @@ class Embedder {
     return true;
   }
 
+  double path_length(const std::vector<uint32_t>& out, std::size_t from) const {
+    double len = 0;
+    for (std::size_t k = from; k < out.size(); ++k) len += norm(sub(pts_[pieces_[out[k]].to].p, pts_[pieces_[out[k]].from].p));
+    return len;
+  }
+
+  // A to B: the normal-section trace, or the shortest edge path where the trace does not arrive
+  // or wanders (longer than 1.5 times the straight distance): whichever is shorter then.
   bool join(uint32_t A, uint32_t B, const P3& mid, std::vector<uint32_t>& out) {
     const std::size_t mark = out.size();
-    if (trace(A, B, mid, out)) return true;
-    out.resize(mark);
-    if (shortest_path(A, B, out)) {
+    const double straight = norm(sub(pts_[B].p, pts_[A].p));
+    const bool traced = trace(A, B, mid, out);
+    const double traced_len = traced ? path_length(out, mark) : std::numeric_limits<double>::infinity();
+    if (traced && traced_len <= 1.5 * straight) return true;
+    std::vector<uint32_t> alt;
+    if (shortest_path(A, B, alt) && path_length(alt, 0) < traced_len) {
+      out.resize(mark);
+      out.insert(out.end(), alt.begin(), alt.end());
       ++res_.walk_fallbacks;
       return true;
     }
+    if (traced) return true;
     out.resize(mark);
     return false;
   }
@@ -949,7 +965,10 @@ class Embedder {
         (forced_[n] ? keyed : cand).push_back(n);
       }
       if (cand.empty()) cand = keyed;
-      if (cand.empty()) return;
+      // A closed line keeps at least three anchors, an open one its two ends.
+      std::size_t placed = 0;
+      for (uint32_t i = s; i < e; ++i) placed += node_ip_[node_of_[i]] != kNone && !on_path_[node_of_[i]] ? 1 : 0;
+      if (cand.empty() || (closed && placed <= 3)) return;
       const uint32_t n = cand[cand.size() / 2];
       pts_[node_ip_[n]].node = kNone;
       node_ip_[n] = kNone;

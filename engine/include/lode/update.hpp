@@ -112,6 +112,9 @@ struct UpdateReport {
   double max_displacement = 0;
   double max_projection_distance = 0;   ///< farthest control point from the input mesh
   double max_snap_gap = 0;              ///< farthest control-polyline point (vertices and along segments) from the output
+  /// max_snap_gap is within rounding (1e-6 of the model's diagonal) of zero, or of half the
+  /// largest gap a reported crossing merge closed: every control segment lies on the output.
+  bool segments_covered = false;
   double snap_ratio = 0;                ///< share of control points that are output vertices
   double volume_before = 0, volume_after = 0;
   double sample_interval = 0, mean_edge_length = 0;
