@@ -984,6 +984,7 @@ class Embedder {
     std::unordered_map<uint32_t, std::size_t> seen;  // point -> first piece position
     for (std::size_t k = 0; k < lp.size(); ++k) {
       const uint32_t q = pieces_[lp[k]].from;
+      if (pts_[q].node != kNone && uses_[pts_[q].node] > 1) continue;  // a crossing node: met twice by design
       auto [it, inserted] = seen.try_emplace(q, k);
       if (!inserted && !(closed && it->second == 0 && k + 1 == lp.size())) return {piece_seg_[lp[it->second]], piece_seg_[lp[k]]};
     }

@@ -195,12 +195,20 @@ bool replace_faces(EditMesh& m, std::span<const uint32_t> faces, std::span<const
       const uint32_t a = tri[3 * t + (k + 1) % 3], b = tri[3 * t + (k + 2) % 3];
       if (!half.emplace(key(a, b), static_cast<uint32_t>(3 * t + k)).second) return false;
     }
+  // A border edge of the outline may come back split into pieces (points were put on it):
+  // unmatched new half-edges are then border edges. Every other outline edge must come back
+  // whole, and every inner edge paired.
+  std::size_t unmatched = 0, border_outline_missing = 0;
   for (const auto& [hk, lc] : half) {
     const uint32_t a = static_cast<uint32_t>(hk >> 32), b = static_cast<uint32_t>(hk & 0xffffffffu);
-    if (!half.count(key(b, a)) && !outline.count(key(a, b))) return false;
+    if (!half.count(key(b, a)) && !outline.count(key(a, b))) ++unmatched;
   }
   for (const auto& [hk, x] : outline)
-    if (!half.count(hk)) return false;  // the new triangles leave a gap at the outline
+    if (!half.count(hk)) {
+      if (x.opp != kNoCorner || x.status != EdgeStatus::border) return false;  // a gap at the outline
+      ++border_outline_missing;
+    }
+  if (unmatched > 0 && border_outline_missing == 0) return false;
   // Global corner of each local corner.
   std::vector<uint32_t> gcorner(3 * nnew);
   for (std::size_t t = 0; t < nnew; ++t) {
@@ -220,11 +228,14 @@ bool replace_faces(EditMesh& m, std::span<const uint32_t> faces, std::span<const
     if (twin != half.end()) {
       set_opp(m, c, gcorner[twin->second]);
       set_status(m, c, EdgeStatus::manifold);
-    } else {
-      const Across& x = outline.at(key(a, b));
+    } else if (auto it = outline.find(key(a, b)); it != outline.end()) {
+      const Across& x = it->second;
       set_opp(m, c, x.opp);
       set_status(m, c, x.status);
       if (x.opp != kNoCorner) set_opp(m, x.opp, c);
+    } else {
+      set_opp(m, c, kNoCorner);  // a piece of a split border edge
+      set_status(m, c, EdgeStatus::border);
     }
   }
   // Fan starts: any corner of the vertex among the new triangles, walked back to the border.
