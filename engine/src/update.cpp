@@ -490,10 +490,17 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
     // chains and everything outside the ROI untouched, so the Laplacian below works on
     // well-shaped triangles. The new vertices join the ROI.
     LocalRemeshParams rmp;
+    // Where the embedding made its triangles: its chains and the vertices it added (every
+    // triangle it made has one).
+    std::vector<uint32_t> focus;
+    if (params.remesh) {
+      focus = er.chain;
+      for (uint32_t v = static_cast<uint32_t>(journal.vertices); v < mesh.num_vertices(); ++v) focus.push_back(v);
+    }
     if (params.remesh) {
       rmp.target_edge = remesh_target(cl, md.mean_edge);
       rmp.max_edge = std::max(rmp.target_edge, md.mean_edge);
-      const LocalRemeshStats rs = remesh_region(em, roi, er.chain, er.chain_edges, rmp);
+      const LocalRemeshStats rs = remesh_region(em, roi, er.chain, er.chain_edges, focus, rmp);
       rep.remesh_splits += rs.splits;
       rep.remesh_flips += rs.flips;
       rep.remesh_moves += rs.moves;
@@ -553,7 +560,8 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
     // surface (projection onto it as it now is), the chains in place.
     if (params.remesh) {
       LocalRemeshParams post = rmp;
-      const LocalRemeshStats rs = remesh_region(em, roi, er.chain, er.chain_edges, post);
+      for (uint32_t v = static_cast<uint32_t>(journal.vertices); v < mesh.num_vertices(); ++v) focus.push_back(v);
+      const LocalRemeshStats rs = remesh_region(em, roi, er.chain, er.chain_edges, focus, post);
       rep.remesh_splits += rs.splits;
       rep.remesh_flips += rs.flips;
       rep.remesh_moves += rs.moves;
@@ -773,6 +781,16 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
           pairs = std::move(still);
         }
       }
+      if (std::getenv("LODE_DEBUG_PROJ"))
+        for (const auto& [f, g] : pairs) {
+          std::fprintf(stderr, "pair %u %u:", f, g);
+          for (uint32_t face : {f, g})
+            for (int k = 0; k < 3; ++k) {
+              const uint32_t v = mesh.tri[3 * face + k];
+              std::fprintf(stderr, " %u(%.9g %.9g %.9g)", v, mesh.x[v], mesh.y[v], mesh.z[v]);
+            }
+          std::fprintf(stderr, "\n");
+        }
       rep.self_intersecting_pairs = pairs.size();
       rep.self_intersections_fixed = rep.self_intersections_found - std::min(rep.self_intersections_found, pairs.size());
       clock.stage("self_intersections", 0.95);

@@ -717,11 +717,18 @@ class Embedder {
       uint32_t face = kNone;  // the face the piece ending here runs through
     };
     // Where the plane cuts edge x-y (from the lower id, as edge_point_lo makes it), if it does.
+    // A crossing this close to an end of its edge is taken at the end: the path goes through
+    // the vertex instead of leaving a needle beside it (a twentieth of the edge, at most a fifth
+    // of the distance traced).
     auto crossing = [&](uint32_t x, uint32_t y, Cross& c) {
       if (above(x) == above(y)) return false;
       c.lo = std::min(x, y), c.hi = std::max(x, y);
       const double slo = side(c.lo), shi = side(c.hi);
       c.t = slo / (slo - shi);
+      const double elen = norm(sub(vpos(c.hi), vpos(c.lo)));
+      const double snap_t = elen > 0 ? std::min(p_.cut_snap_fraction, 0.2 * L / elen) : 0.0;
+      if (c.t < snap_t) c.t = 0;
+      else if (c.t > 1 - snap_t) c.t = 1;
       c.p = !(c.t > 0) ? vpos(c.lo) : !(c.t < 1) ? vpos(c.hi) : lerp(vpos(c.lo), vpos(c.hi), c.t);
       return true;
     };

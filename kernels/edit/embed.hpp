@@ -42,6 +42,9 @@ struct EmbedParams {
   /// Fraction of the local face size within which a control point's projection is snapped to
   /// an existing vertex or edge instead of making slivers.
   double snap_fraction = 0.15;
+  /// A traced crossing this close to an end of its edge (fraction of the edge; never more than
+  /// a fifth of the traced distance) goes through that vertex instead of making a needle.
+  double cut_snap_fraction = 0;
   /// Crossings of projective polylines whose control polylines are farther apart than this are
   /// refused (a conflict) instead of merged into one node.
   double max_merge_gap = std::numeric_limits<double>::infinity();

@@ -1,15 +1,19 @@
 // Local remeshing of a region (split, flip, tangential relaxation with projection); see
-// local_remesh.hpp.
+// local_remesh.hpp. The work follows the bad triangles: each round lists the region's faces
+// once, and splits, flips and moves only around those that are too long, too thin or too
+// obtuse, so a well-shaped region costs one scan.
 #include "kernels/edit/local_remesh.hpp"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <memory>
 #include <numbers>
+#include <limits>
 #include <queue>
 #include <unordered_map>
-#include <unordered_set>
 
+#include "kernels/core/index_scratch.hpp"
 #include "kernels/spatial/scene.hpp"
 #include "kernels/topology/neighbourhood.hpp"
 
@@ -35,84 +39,165 @@ double angle_between(const P3& u, const P3& v) {
 
 double min_angle(const P3& a, const P3& b, const P3& c) {
   const double A = angle_between(sub(b, a), sub(c, a)), B = angle_between(sub(a, b), sub(c, b));
-  const double C = std::numbers::pi - A - B;
-  return std::min({A, B, C});
+  return std::min({A, B, std::numbers::pi - A - B});
 }
 
-double max_angle(const P3& a, const P3& b, const P3& c) {
-  const double A = angle_between(sub(b, a), sub(c, a)), B = angle_between(sub(a, b), sub(c, b));
-  const double C = std::numbers::pi - A - B;
-  return std::max({A, B, C});
+// The cosines of a triangle's three angles (no trigonometry: the scan's test).
+std::array<double, 3> cosines(const P3& a, const P3& b, const P3& c) {
+  const P3 ab = sub(b, a), ac = sub(c, a), bc = sub(c, b);
+  const double lab = norm(ab), lac = norm(ac), lbc = norm(bc);
+  if (!(lab > 0 && lac > 0 && lbc > 0)) return {1, 1, 1};
+  return {dot(ab, ac) / (lab * lac), -dot(ab, bc) / (lab * lbc), dot(ac, bc) / (lac * lbc)};
 }
+
+// The cosine of a triangle's smallest angle (the largest of its cosines): comparing these
+// compares smallest angles, without trigonometry.
+double max_cos(const P3& a, const P3& b, const P3& c) {
+  const auto cs = cosines(a, b, c);
+  return std::max({cs[0], cs[1], cs[2]});
+}
+
+// Well-shaped enough to leave alone: every angle in [20, 135] degrees (the update's quality
+// line is 20 degrees; ordinary input meshes have many faces between 20 and 30).
+constexpr double kCosMin = 0.9396926207859084;   // cos 20
+constexpr double kCosMax = -0.7071067811865476;  // cos 135
+// Away from the focus (where the update made its triangles) only needles and caps are worked
+// on: the input's own ordinary triangles stay as they were.
+constexpr double kCosNeedle = 0.9961946980917455;  // cos 5
+constexpr double kCosCap = -0.9396926207859084;    // cos 160
 
 class Remesher {
  public:
-  Remesher(EditMesh& m, std::vector<uint32_t>& region, std::span<const uint32_t> locked, std::span<const uint64_t> edges,
-           const LocalRemeshParams& p)
-      : m_(m), region_(region), locked_edges_(edges), p_(p) {
-    for (uint32_t v : region_) local_.try_emplace(v, static_cast<uint32_t>(local_.size()));
-    // `region` may hold repeats: keep the first of each.
-    std::vector<uint32_t> unique;
-    for (uint32_t v : region_)
-      if (local_.at(v) == unique.size()) unique.push_back(v);
-    region_ = std::move(unique);
-    locked_.assign(region_.size(), 0);
-    for (uint32_t v : locked) {
-      auto it = local_.find(v);
-      if (it != local_.end()) locked_[it->second] = 1;
+  Remesher(EditMesh& m, std::vector<uint32_t>& roi, std::span<const uint32_t> locked, std::span<const uint64_t> edges,
+           std::span<const uint32_t> focus, const LocalRemeshParams& p)
+      : m_(m), roi_(roi), locked_edges_(edges), p_(p) {
+    // The region worked on: the bad triangles among the ROI's and two rings around them, in the
+    // ROI (one scan of the ROI; a well-shaped ROI leaves it empty).
+    IndexScratch in_roi, in_focus;
+    in_roi.ensure(m_.num_vertices());
+    in_focus.ensure(m_.num_vertices());
+    std::vector<uint32_t> order;
+    for (uint32_t v : roi_)
+      if (in_roi.get(v) == IndexScratch::kNone) in_roi.set(v, static_cast<uint32_t>(order.size())), order.push_back(v);
+    for (uint32_t v : focus)
+      if (in_roi.get(v) != IndexScratch::kNone) in_focus.set(v, 1);
+    const bool all_focus = focus.empty();
+    std::vector<uint32_t> seeds;
+    for (uint32_t i = 0; i < order.size(); ++i)
+      for_each_fan_corner(m_.ct, order[i], [&](uint32_t c) {
+        const uint32_t a = m_.tri[next_corner(c)], b = m_.tri[prev_corner(c)];
+        const uint32_t ia = in_roi.get(a), ib = in_roi.get(b);
+        if (!((ia == IndexScratch::kNone || ia > i) && (ib == IndexScratch::kNone || ib > i))) return;
+        const uint32_t f = face_of(c);
+        const uint32_t t[3] = {m_.tri[3 * f], m_.tri[3 * f + 1], m_.tri[3 * f + 2]};
+        bool near = all_focus;
+        for (uint32_t v : t) near = near || in_focus.get(v) != IndexScratch::kNone;
+        bool long_edge = false;
+        if (p_.target_edge > 0)
+          for (int k = 0; k < 3; ++k)
+            if (norm(sub(pos(t[k]), pos(t[(k + 1) % 3]))) > 2.0 * std::min(p_.max_edge, p_.target_edge)) long_edge = true;
+        if (long_edge || shape_bad(t, near))
+          for (uint32_t v : t)
+            if (in_roi.get(v) != IndexScratch::kNone) seeds.push_back(v);
+      });
+    local_.ensure(m_.num_vertices());
+    std::vector<uint32_t> frontier;
+    for (uint32_t v : seeds)
+      if (local_.get(v) == IndexScratch::kNone) local_.set(v, static_cast<uint32_t>(region_.size())), region_.push_back(v), frontier.push_back(v);
+    std::vector<uint32_t> ring;
+    for (int r = 0; r < 2; ++r) {
+      std::vector<uint32_t> next;
+      for (uint32_t v : frontier) {
+        ring.clear();
+        one_ring(m_.ct, m_.tri, v, ring);
+        for (uint32_t u : ring)
+          if (in_roi.get(u) != IndexScratch::kNone && local_.get(u) == IndexScratch::kNone)
+            local_.set(u, static_cast<uint32_t>(region_.size())), region_.push_back(u), next.push_back(u);
+      }
+      frontier = std::move(next);
     }
-    distances();
+    locked_.assign(region_.size(), 0);
+    chain_.ensure(m_.num_vertices());
+    for (uint32_t v : locked) {
+      chain_.set(v, 1);
+      const uint32_t i = local_.get(v);
+      if (i != IndexScratch::kNone) locked_[i] = 1;
+    }
+    focus_.assign(region_.size(), all_focus ? 1 : 0);
+    for (uint32_t i = 0; i < region_.size(); ++i)
+      if (in_focus.get(region_[i]) != IndexScratch::kNone) focus_[i] = 1;
+    if (!region_.empty()) distances();
+  }
+
+  // Outside [20, 135] degrees near the focus, a needle or a cap elsewhere.
+  bool shape_bad(const uint32_t t[3], bool near) const {
+    const auto cs = cosines(pos(t[0]), pos(t[1]), pos(t[2]));
+    const double hi = std::max({cs[0], cs[1], cs[2]}), lo = std::min({cs[0], cs[1], cs[2]});
+    return near ? (hi > kCosMin || lo < kCosMax) : (hi > kCosNeedle || lo < kCosCap);
   }
 
   LocalRemeshStats run() {
-    st_.min_angle_before_deg = region_min_angle();
-    if (p_.relax && p_.project) build_reference();
+    if (region_.empty()) return st_;
+    std::vector<uint32_t> faces = region_faces();
+    st_.region_faces = faces.size();
+    st_.min_angle_before_deg = min_angle_of(faces);
+    if (p_.relax && p_.project) build_reference(faces);
     for (int it = 0; it < p_.iterations; ++it) {
       const std::size_t before = st_.splits + st_.flips + st_.moves;
-      if (p_.split && p_.target_edge > 0) split_pass();
-      if (p_.flip) flip_passes();
-      if (p_.relax)
-        for (int s = 0; s < p_.relax_sweeps; ++s) relax_sweep();
-      if (p_.flip) flip_passes();
+      std::vector<uint32_t> bad_long, bad_shape;
+      classify(faces, bad_long, bad_shape);
+      if (bad_long.empty() && bad_shape.empty()) break;
+      if (p_.split && p_.target_edge > 0 && !bad_long.empty()) split_pass(bad_long);
+      if (st_.splits + st_.flips + st_.moves != before) {
+        faces = region_faces();
+        bad_long.clear(), bad_shape.clear();
+        classify(faces, bad_long, bad_shape);
+      }
+      if (p_.flip) flip_passes(bad_shape);
+      if (p_.relax) {
+        std::vector<uint32_t> movers = movers_of(bad_shape);
+        for (int s = 0; s < p_.relax_sweeps; ++s) relax_sweep(movers);
+      }
+      if (p_.flip) flip_passes(bad_shape);
       if (st_.splits + st_.flips + st_.moves == before) break;
+      faces = region_faces();
     }
-    st_.min_angle_after_deg = region_min_angle();
+    st_.min_angle_after_deg = min_angle_of(region_faces());
     return st_;
   }
 
  private:
   EditMesh& m_;
-  std::vector<uint32_t>& region_;
+  std::vector<uint32_t>& roi_;  // the caller's ROI: new vertices join it
+  std::vector<uint32_t> region_;  // the vertices worked on
   std::span<const uint64_t> locked_edges_;
   const LocalRemeshParams& p_;
   LocalRemeshStats st_;
-  std::unordered_map<uint32_t, uint32_t> local_;  // vertex -> index in region_
-  std::vector<uint8_t> locked_;
+  IndexScratch local_;  // vertex -> index in region_
+  IndexScratch chain_;  // the locked vertices
+  std::vector<uint8_t> locked_, focus_;
   std::vector<double> dist_;
-  // The surface at the start, for projection.
-  std::vector<double> rx_, ry_, rz_;
+  std::vector<double> rx_, ry_, rz_;  // the surface at the start, for projection
   std::vector<uint32_t> rtri_;
   std::unique_ptr<Scene> ref_;
 
   P3 pos(uint32_t v) const { return {m_.x[v], m_.y[v], m_.z[v]}; }
-  bool in(uint32_t v) const { return local_.count(v) != 0; }
-  bool is_locked(uint32_t v) const {
-    auto it = local_.find(v);
-    return it == local_.end() || locked_[it->second];
-  }
+  uint32_t idx(uint32_t v) const { return local_.get(v); }
+  bool in(uint32_t v) const { return local_.get(v) != IndexScratch::kNone; }
   bool edge_locked(uint32_t a, uint32_t b) const {
     return std::binary_search(locked_edges_.begin(), locked_edges_.end(), edge_key(a, b));
   }
-  double dist(uint32_t v) const { return dist_[local_.at(v)]; }
+  double dist(uint32_t v) const { return dist_[idx(v)]; }
   double target(double d) const { return std::min(p_.max_edge, p_.target_edge + p_.gradation * d); }
 
-  uint32_t add_region(uint32_t v, double d) {
-    const auto i = static_cast<uint32_t>(region_.size());
-    local_.emplace(v, i);
+  void add_region(uint32_t v, double d) {
+    local_.ensure(static_cast<std::size_t>(v) + 1);
+    local_.set(v, static_cast<uint32_t>(region_.size()));
     region_.push_back(v);
+    roi_.push_back(v);
     locked_.push_back(0);
+    focus_.push_back(1);
     dist_.push_back(d);
-    return i;
   }
 
   // Geodesic distance along edges from the locked vertices, within the region.
@@ -134,36 +219,60 @@ class Remesher {
       ring.clear();
       one_ring(m_.ct, m_.tri, region_[i], ring);
       for (uint32_t u : ring) {
-        auto it = local_.find(u);
-        if (it == local_.end()) continue;
+        const uint32_t j = idx(u);
+        if (j == IndexScratch::kNone) continue;
         const double nd = d + norm(sub(pos(u), pos(region_[i])));
-        if (nd < dist_[it->second]) dist_[it->second] = nd, q.push({nd, it->second});
+        if (nd < dist_[j]) dist_[j] = nd, q.push({nd, j});
       }
     }
     for (double& d : dist_)
       if (!std::isfinite(d)) d = 0;
   }
 
-  // Faces with a region vertex, each once, sorted.
+  // Faces with a region vertex, each once (from its first region vertex in region order).
   std::vector<uint32_t> region_faces() const {
     std::vector<uint32_t> f;
-    for (uint32_t v : region_) for_each_fan_corner(m_.ct, v, [&](uint32_t c) { f.push_back(face_of(c)); });
-    std::sort(f.begin(), f.end());
-    f.erase(std::unique(f.begin(), f.end()), f.end());
+    for (uint32_t i = 0; i < region_.size(); ++i) {
+      const uint32_t v = region_[i];
+      for_each_fan_corner(m_.ct, v, [&](uint32_t c) {
+        const uint32_t a = m_.tri[next_corner(c)], b = m_.tri[prev_corner(c)];
+        const uint32_t ia = idx(a), ib = idx(b);
+        if ((ia == IndexScratch::kNone || ia > i) && (ib == IndexScratch::kNone || ib > i)) f.push_back(face_of(c));
+      });
+    }
     return f;
   }
 
-  double region_min_angle() {
-    double worst = 180;
-    const std::vector<uint32_t> faces = region_faces();
-    st_.region_faces = faces.size();
-    for (uint32_t f : faces)
-      worst = std::min(worst, min_angle(pos(m_.tri[3 * f]), pos(m_.tri[3 * f + 1]), pos(m_.tri[3 * f + 2])) * 180 / std::numbers::pi);
-    return worst;
+  double min_angle_of(const std::vector<uint32_t>& faces) const {
+    double worst = -1;
+    for (uint32_t f : faces) worst = std::max(worst, max_cos(pos(m_.tri[3 * f]), pos(m_.tri[3 * f + 1]), pos(m_.tri[3 * f + 2])));
+    return faces.empty() ? 180 : std::acos(std::clamp(worst, -1.0, 1.0)) * 180 / std::numbers::pi;
   }
 
-  void build_reference() {
-    const std::vector<uint32_t> faces = region_faces();
+  // Faces with an edge longer than twice its target (between two region vertices, not
+  // locked), and faces with an angle outside [20, 135] degrees.
+  void classify(const std::vector<uint32_t>& faces, std::vector<uint32_t>& too_long, std::vector<uint32_t>& bad) const {
+    for (uint32_t f : faces) {
+      const uint32_t t[3] = {m_.tri[3 * f], m_.tri[3 * f + 1], m_.tri[3 * f + 2]};
+      const P3 A = pos(t[0]), B = pos(t[1]), C = pos(t[2]);
+      (void)A, (void)B, (void)C;
+      bool near = false;
+      for (uint32_t v : t)
+        if (in(v) && focus_[idx(v)]) near = true;
+      if (shape_bad(t, near)) bad.push_back(f);
+      if (p_.target_edge > 0)
+        for (int k = 0; k < 3; ++k) {
+          const uint32_t a = t[k], b = t[(k + 1) % 3];
+          if (!in(a) || !in(b)) continue;
+          if (norm(sub(pos(a), pos(b))) > 2.0 * target(0.5 * (dist(a) + dist(b)))) {
+            too_long.push_back(f);
+            break;
+          }
+        }
+    }
+  }
+
+  void build_reference(const std::vector<uint32_t>& faces) {
     std::unordered_map<uint32_t, uint32_t> id;
     for (uint32_t f : faces)
       for (int k = 0; k < 3; ++k) {
@@ -175,38 +284,27 @@ class Remesher {
     if (!rtri_.empty()) ref_ = std::make_unique<Scene>(MeshView{rx_, ry_, rz_, rtri_}, SceneBuild::fast_build);
   }
 
-  // The edges with both ends in the region, each once (from its lower end), in region order.
-  template <class F>
-  void for_each_region_edge(F&& f) {
-    for (std::size_t i = 0; i < region_.size(); ++i) {
-      const uint32_t b = region_[i];
-      for_each_fan_corner(m_.ct, b, [&](uint32_t c) {
-        const uint32_t d = m_.tri[next_corner(c)];
-        if (b < d && in(d)) f(b, d, prev_corner(c));
-        // A border fan's last edge (b -> the vertex before c) is seen from no corner of b with b
-        // first: it is reached from d's side, where d < b fails, so take it here.
-        const uint32_t e = m_.tri[prev_corner(c)];
-        if (m_.ct.edge_status[next_corner(c)] == EdgeStatus::border && b < e && in(e)) f(b, e, next_corner(c));
-      });
-    }
-  }
-
-  void split_pass() {
+  void split_pass(const std::vector<uint32_t>& faces) {
     struct Cand {
       double len;
       uint32_t b, d;
     };
     std::vector<Cand> cand;
-    for_each_region_edge([&](uint32_t b, uint32_t d, uint32_t c) {
-      const EdgeStatus s = m_.ct.edge_status[c];
-      if (s != EdgeStatus::manifold && s != EdgeStatus::border) return;
-      if (edge_locked(b, d)) return;
-      const double len = norm(sub(pos(b), pos(d)));
-      if (len > 4.0 / 3.0 * target(0.5 * (dist(b) + dist(d)))) cand.push_back({len, b, d});
-    });
+    for (uint32_t f : faces)
+      for (uint32_t k = 0; k < 3; ++k) {
+        const uint32_t c = 3 * f + k;
+        const uint32_t b = m_.tri[next_corner(c)], d = m_.tri[prev_corner(c)];
+        if (!in(b) || !in(d) || edge_locked(b, d)) continue;
+        const EdgeStatus s = m_.ct.edge_status[c];
+        if (s != EdgeStatus::manifold && s != EdgeStatus::border) continue;
+        const double len = norm(sub(pos(b), pos(d)));
+        if (len > 2.0 * target(0.5 * (dist(b) + dist(d)))) cand.push_back({len, std::min(b, d), std::max(b, d)});
+      }
     std::sort(cand.begin(), cand.end(), [](const Cand& x, const Cand& y) {
       return x.len != y.len ? x.len > y.len : std::tie(x.b, x.d) < std::tie(y.b, y.d);
     });
+    cand.erase(std::unique(cand.begin(), cand.end(), [](const Cand& x, const Cand& y) { return x.b == y.b && x.d == y.d; }),
+               cand.end());
     for (const Cand& e : cand) {
       uint32_t c = find_halfedge(m_, e.b, e.d);
       c = c != kNoCorner ? prev_corner(c) : kNoCorner;
@@ -218,8 +316,9 @@ class Remesher {
       const EdgeStatus s = m_.ct.edge_status[c];
       if (s != EdgeStatus::manifold && s != EdgeStatus::border) continue;
       const P3 mid = mul(add(pos(e.b), pos(e.d)), 0.5);
+      const double d = 0.5 * (dist(e.b) + dist(e.d));
       const uint32_t w = split_edge(m_, c, mid[0], mid[1], mid[2]);
-      add_region(w, 0.5 * (dist(e.b) + dist(e.d)));
+      add_region(w, d);
       ++st_.splits;
     }
   }
@@ -234,7 +333,9 @@ class Remesher {
     const uint32_t o = m_.ct.opp[c];
     const uint32_t a = m_.tri[c], b = m_.tri[next_corner(c)], d = m_.tri[prev_corner(c)], e = m_.tri[o];
     if (!in(b) || !in(d) || edge_locked(b, d) || a == e) return false;
-    if (valence(b) <= 3 || valence(d) <= 3) return false;
+    // A face of three chain vertices would be flattened onto the control lines.
+    auto fixed = [&](uint32_t v) { return chain_.get(v) != IndexScratch::kNone; };
+    if (fixed(a) && fixed(e) && (fixed(b) || fixed(d))) return false;
     const P3 A = pos(a), B = pos(b), D = pos(d), E = pos(e);
     const P3 n1 = cross(sub(B, A), sub(D, A)), n2 = cross(sub(D, E), sub(B, E));
     const double crease = p_.flip_crease_deg * std::numbers::pi / 180;
@@ -242,16 +343,23 @@ class Remesher {
     const P3 n3 = cross(sub(B, A), sub(E, A)), n4 = cross(sub(D, E), sub(A, E));
     const P3 navg = add(n1, n2);
     if (!(dot(n3, navg) > 0 && dot(n4, navg) > 0) || angle_between(n3, n4) > crease) return false;
-    const double before = std::min(min_angle(A, B, D), min_angle(E, D, B));
-    const double after = std::min(min_angle(A, B, E), min_angle(E, D, A));
-    if (!(after > before + 1e-9)) return false;
+    const double before = std::max(max_cos(A, B, D), max_cos(E, D, B));
+    const double after = std::max(max_cos(A, B, E), max_cos(E, D, A));
+    if (!(after < before - 1e-12)) return false;
+    if (valence(b) <= 3 || valence(d) <= 3) return false;
     return flip_edge(m_, c);
   }
 
-  void flip_passes() {
-    for (int pass = 0; pass < 4; ++pass) {
-      std::vector<std::pair<uint32_t, uint32_t>> edges;
-      for_each_region_edge([&](uint32_t b, uint32_t d, uint32_t) { edges.emplace_back(b, d); });
+  void flip_passes(const std::vector<uint32_t>& faces) {
+    std::vector<std::pair<uint32_t, uint32_t>> edges;
+    for (uint32_t f : faces)
+      for (uint32_t k = 0; k < 3; ++k) {
+        const uint32_t b = m_.tri[3 * f + k], d = m_.tri[3 * f + (k + 1) % 3];
+        if (in(b) && in(d)) edges.emplace_back(std::min(b, d), std::max(b, d));
+      }
+    std::sort(edges.begin(), edges.end());
+    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+    for (int pass = 0; pass < 3; ++pass) {
       std::size_t flipped = 0;
       for (const auto& [b, d] : edges) {
         const uint32_t h = find_halfedge(m_, b, d);
@@ -263,77 +371,118 @@ class Remesher {
     }
   }
 
-  // One Gauss-Seidel sweep of tangential relaxation over the free region vertices, in region
-  // order; a move is kept only when no face around the vertex turns over and the fan's worst
-  // angle does not get worse (or stays above 30 degrees).
-  void relax_sweep() {
+  // The free region vertices of the bad faces and their free neighbours, in region order.
+  std::vector<uint32_t> movers_of(const std::vector<uint32_t>& faces) const {
+    std::vector<uint32_t> ids;
     std::vector<uint32_t> ring;
-    for (std::size_t i = 0; i < region_.size(); ++i) {
-      if (locked_[i]) continue;
-      const uint32_t v = region_[i];
+    for (uint32_t f : faces)
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t v = m_.tri[3 * f + k];
+        if (!in(v)) continue;
+        ids.push_back(idx(v));
+        ring.clear();
+        one_ring(m_.ct, m_.tri, v, ring);
+        for (uint32_t u : ring)
+          if (in(u)) ids.push_back(idx(u));
+      }
+    std::sort(ids.begin(), ids.end());
+    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+    std::vector<uint32_t> out;
+    for (uint32_t i : ids)
+      if (!locked_[i]) out.push_back(region_[i]);
+    return out;
+  }
+
+  // Where v would go: a tangential step toward its fan's area-weighted centroid; false when v
+  // stays (a border, a degenerate fan, or a vertex on a crease or at a corner: moved off it,
+  // its faces would cut the edge of the solid off).
+  bool proposal(uint32_t v, P3& now) const {
+    const P3 V = pos(v);
+    P3 normal{0, 0, 0}, centroid{0, 0, 0};
+    double area = 0;
+    bool keep = false;
+    uint32_t n = 0;
+    P3 first_n{0, 0, 0}, prev_n{0, 0, 0};
+    const double crease_cos = std::cos(p_.feature_angle_deg * std::numbers::pi / 180);
+    auto sharp = [&](const P3& a, const P3& b) {
+      const double la = norm(a), lb = norm(b);
+      return la > 0 && lb > 0 && dot(a, b) < crease_cos * la * lb;
+    };
+    for_each_fan_corner(m_.ct, v, [&](uint32_t c) {
+      {
+        const P3 Q1 = pos(m_.tri[next_corner(c)]), Q2 = pos(m_.tri[prev_corner(c)]);
+        const P3 fn = cross(sub(Q1, V), sub(Q2, V));
+        if (n == 0) first_n = fn;
+        else if (sharp(prev_n, fn)) keep = true;
+        prev_n = fn;
+      }
+      const EdgeStatus s1 = m_.ct.edge_status[next_corner(c)], s2 = m_.ct.edge_status[prev_corner(c)];
+      if (s1 != EdgeStatus::manifold || s2 != EdgeStatus::manifold) keep = true;
+      const P3 P1 = pos(m_.tri[next_corner(c)]), P2 = pos(m_.tri[prev_corner(c)]);
+      const P3 fn = cross(sub(P1, V), sub(P2, V));
+      normal = add(normal, fn);
+      const double w = 0.5 * norm(fn) + 1e-300;
+      centroid = add(centroid, mul(add(add(V, P1), P2), w / 3));
+      area += w;
+      ++n;
+    });
+    if (n >= 3 && sharp(prev_n, first_n)) keep = true;
+    if (keep || n < 3) return false;
+    const double nl = norm(normal);
+    if (!(nl > 0)) return false;
+    normal = mul(normal, 1 / nl);
+    P3 delta = sub(mul(centroid, 1 / area), V);
+    delta = sub(delta, mul(normal, dot(delta, normal)));
+    now = add(V, mul(delta, p_.relax_lambda));
+    return true;
+  }
+
+  // One sweep: proposals for all movers (projected onto the start surface in one batch), then
+  // each kept in region order when no face around it turns over and its fan's worst angle does
+  // not get worse (or stays above 30 degrees).
+  void relax_sweep(const std::vector<uint32_t>& movers) {
+    std::vector<uint32_t> who;
+    std::vector<double> qx, qy, qz;
+    for (uint32_t v : movers) {
+      P3 now;
+      if (!proposal(v, now)) continue;
+      who.push_back(v);
+      qx.push_back(now[0]), qy.push_back(now[1]), qz.push_back(now[2]);
+    }
+    if (who.empty()) return;
+    std::vector<SurfacePoint> proj;
+    if (ref_) {
+      proj.resize(who.size());
+      QueryOptions qo;
+      qo.coherent = true;
+      ref_->closest_points(MeshView{rx_, ry_, rz_, rtri_}, qx, qy, qz, proj, qo);
+    }
+    const double good = 0.8660254037844387;  // cos 30: a fan this good may get a little worse
+    for (std::size_t k = 0; k < who.size(); ++k) {
+      const uint32_t v = who[k];
+      P3 now{qx[k], qy[k], qz[k]};
+      if (ref_ && proj[k].where != Location::none) now = proj[k].point;
       const P3 V = pos(v);
-      // Border vertices stay: their fan is open and the centroid would pull them inward.
-      bool border = false;
-      P3 normal{0, 0, 0};
-      double worst = std::numbers::pi, worst_max = 0;
-      std::vector<std::pair<uint32_t, uint32_t>> fan;  // the opposite edge of each face around v
-      for_each_fan_corner(m_.ct, v, [&](uint32_t c) {
-        const uint32_t p1 = m_.tri[next_corner(c)], p2 = m_.tri[prev_corner(c)];
-        if (m_.ct.edge_status[next_corner(c)] == EdgeStatus::border || m_.ct.edge_status[prev_corner(c)] == EdgeStatus::border)
-          border = true;
-        if (m_.ct.edge_status[next_corner(c)] != EdgeStatus::manifold && m_.ct.edge_status[next_corner(c)] != EdgeStatus::border)
-          border = true;
-        fan.emplace_back(p1, p2);
-        const P3 n = cross(sub(pos(p1), V), sub(pos(p2), V));
-        normal = add(normal, n);
-        worst = std::min(worst, min_angle(V, pos(p1), pos(p2)));
-        worst_max = std::max(worst_max, max_angle(V, pos(p1), pos(p2)));
-      });
-      if (border || fan.size() < 3) continue;
-      const double nl = norm(normal);
-      if (!(nl > 0)) continue;
-      normal = mul(normal, 1 / nl);
-      // Area-weighted centroid of the fan's triangles (a smoother target than the ring mean on
-      // irregular fans).
-      P3 centroid{0, 0, 0};
-      double area = 0;
-      for (const auto& [p1, p2] : fan) {
-        const P3 P1 = pos(p1), P2 = pos(p2);
-        const double w = 0.5 * norm(cross(sub(P1, V), sub(P2, V))) + 1e-300;
-        centroid = add(centroid, mul(add(add(V, P1), P2), w / 3));
-        area += w;
-      }
-      centroid = mul(centroid, 1 / area);
-      P3 delta = sub(centroid, V);
-      delta = sub(delta, mul(normal, dot(delta, normal)));
-      P3 now = add(V, mul(delta, p_.relax_lambda));
-      if (ref_) {
-        SurfacePoint sp;
-        const double q[3] = {now[0], now[1], now[2]};
-        ref_->closest_points(MeshView{rx_, ry_, rz_, rtri_}, std::span<const double>(q, 1), std::span<const double>(q + 1, 1),
-                             std::span<const double>(q + 2, 1), std::span<SurfacePoint>(&sp, 1));
-        if (sp.where != Location::none) now = sp.point;
-      }
       if (now == V) continue;
-      double worst_now = std::numbers::pi, worst_max_now = 0;
+      double worst = -1, worst_now = -1;  // the largest cosine: the smallest angle
       bool ok = true;
-      for (const auto& [p1, p2] : fan) {
-        const P3 P1 = pos(p1), P2 = pos(p2);
+      P3 normal{0, 0, 0};
+      for_each_fan_corner(m_.ct, v, [&](uint32_t c) {
+        normal = add(normal, cross(sub(pos(m_.tri[next_corner(c)]), V), sub(pos(m_.tri[prev_corner(c)]), V)));
+      });
+      for_each_fan_corner(m_.ct, v, [&](uint32_t c) {
+        if (!ok) return;
+        const P3 P1 = pos(m_.tri[next_corner(c)]), P2 = pos(m_.tri[prev_corner(c)]);
         const P3 before = cross(sub(P1, V), sub(P2, V)), after = cross(sub(P1, now), sub(P2, now));
-        if (!(dot(before, after) > 0) || angle_between(after, normal) > std::numbers::pi / 3) {
-          ok = false;
-          break;
-        }
-        worst_now = std::min(worst_now, min_angle(now, P1, P2));
-        worst_max_now = std::max(worst_max_now, max_angle(now, P1, P2));
-      }
-      const double good = 30 * std::numbers::pi / 180;
-      if (!ok || !(worst_now >= worst - 1e-12 || worst_now >= good)) {
+        // Turned over, or tilted more than 60 degrees from the fan's normal.
+        if (!(dot(before, after) > 0) || dot(after, normal) < 0.5 * norm(after) * norm(normal)) ok = false;
+        worst = std::max(worst, max_cos(V, P1, P2));
+        worst_now = std::max(worst_now, max_cos(now, P1, P2));
+      });
+      if (!ok || !(worst_now <= worst + 1e-12 || worst_now <= good)) {
         ++st_.rejected_moves;
         continue;
       }
-      (void)worst_max;
-      (void)worst_max_now;
       move_vertex(m_, v, now[0], now[1], now[2]);
       ++st_.moves;
     }
@@ -347,8 +496,9 @@ double triangle_min_angle_deg(const double* a, const double* b, const double* c)
 }
 
 LocalRemeshStats remesh_region(EditMesh& m, std::vector<uint32_t>& region, std::span<const uint32_t> locked,
-                               std::span<const uint64_t> locked_edges, const LocalRemeshParams& params) {
-  Remesher r(m, region, locked, locked_edges, params);
+                               std::span<const uint64_t> locked_edges, std::span<const uint32_t> focus,
+                               const LocalRemeshParams& params) {
+  Remesher r(m, region, locked, locked_edges, focus, params);
   return r.run();
 }
 

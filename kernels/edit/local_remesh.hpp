@@ -32,11 +32,14 @@ struct LocalRemeshParams {
   double gradation = 0.5;  ///< growth of the target length per unit of distance from them
   double max_edge = std::numeric_limits<double>::infinity();  ///< the target never exceeds this
   int iterations = 3;      ///< rounds of split, flip and relax
-  int relax_sweeps = 2;    ///< relaxation sweeps per round
+  int relax_sweeps = 1;    ///< relaxation sweeps per round
   double relax_lambda = 0.6;
   /// Flips only between faces whose normals differ by less than this (degrees): a flip across a
   /// crease would change the surface.
   double flip_crease_deg = 12;
+  /// Vertices with an edge around them sharper than this (degrees between the face normals)
+  /// are on a crease or a corner and do not move.
+  double feature_angle_deg = 25;
   bool split = true, flip = true, relax = true;
   /// Project relaxed vertices onto the region's surface as it was when the call began.
   bool project = true;
@@ -52,9 +55,12 @@ struct LocalRemeshStats {
 
 /// Remeshes the faces around `region` (vertex ids; new vertices are appended to it). `locked`
 /// lists vertices that must not move, `locked_edges` edges (min id << 32 | max id, sorted) that
-/// must be neither split nor flipped.
+/// must be neither split nor flipped. `focus` lists the vertices where the caller made its
+/// triangles (empty: all of the region): around them every triangle outside [20, 135] degrees
+/// is worked on, elsewhere only needles and caps (an angle under 5 or over 160 degrees).
 LocalRemeshStats remesh_region(EditMesh& m, std::vector<uint32_t>& region, std::span<const uint32_t> locked,
-                               std::span<const uint64_t> locked_edges, const LocalRemeshParams& params);
+                               std::span<const uint64_t> locked_edges, std::span<const uint32_t> focus,
+                               const LocalRemeshParams& params);
 
 /// The smallest angle (degrees) of the triangle (a, b, c); 0 for a degenerate one.
 double triangle_min_angle_deg(const double* a, const double* b, const double* c);
