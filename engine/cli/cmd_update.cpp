@@ -38,6 +38,14 @@ Json update_report_json(const UpdateReport& r) {
   j["rings"] = r.rings;
   j["roi_vertices"] = r.roi_vertices;
   j["roi_components"] = r.roi_components;
+  auto hist = [](const AngleHistogram& h) {
+    return Json{{"faces", h.faces},
+                {"min_angle_deg", h.min_angle_deg},
+                {"share_all_angles_at_least_20_deg", h.share_at_least_20()},
+                {"histogram_deg", {{"0-5", h.histogram[0]}, {"5-10", h.histogram[1]}, {"10-20", h.histogram[2]},
+                                   {"20-30", h.histogram[3]}, {"30-45", h.histogram[4]}, {"45-60", h.histogram[5]}}}};
+  };
+  j["quality"] = {{"changed_faces_before", hist(r.quality_before)}, {"changed_faces_after", hist(r.quality_after)}};
   j["remesh"] = {{"splits", r.remesh_splits}, {"flips", r.remesh_flips}, {"moves", r.remesh_moves},
                  {"min_angle_deg_before", r.roi_min_angle_before_deg}, {"min_angle_deg_after", r.roi_min_angle_after_deg}};
   j["energy"] = r.energy;

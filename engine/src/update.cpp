@@ -7,8 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
-#include <cstdio>
-#include <cstdlib>
+#include <unordered_map>
 
 #include "engine/src/mesh_view.hpp"
 #include "engine/src/model_access.hpp"
@@ -328,15 +327,6 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
       throw ConstraintError(s.str());
     }
   }
-  if (std::getenv("LODE_DEBUG_PROJ")) {
-    for (uint32_t l = 0; l < clp->num_polylines(); ++l)
-      for (uint32_t i = clp->start[l]; i + 1 < clp->start[l + 1]; ++i) {
-        const auto& a = proj[i].point; const auto& b = proj[i + 1].point;
-        const double dp = std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
-        const double dc = std::hypot(clp->x[i] - clp->x[i + 1], clp->y[i] - clp->y[i + 1], clp->z[i] - clp->z[i + 1]);
-        if (dp > 2 * dc + 1e-9) fprintf(stderr, "jump l%u i%u dc %g dp %g dist %g %g\n", l, i - clp->start[l], dc, dp, proj[i].distance, proj[i+1].distance);
-      }
-  }
   clock.stage("projection", 0.2);
   const ControlPolylines& cl = *clp;
   rep.polylines = cl.num_polylines();
@@ -416,12 +406,6 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
       if (params.adaptive_rings) {
         const double d = std::sqrt(ux[k] * ux[k] + uy[k] * uy[k] + uz[k] * uz[k]);
         radius[k] = params.rings + static_cast<uint32_t>(std::ceil(params.adaptive_factor * d / md.mean_edge));
-      }
-    }
-    if (std::getenv("LODE_DEBUG_PROJ")) {
-      for (std::size_t k = 0; k < er.chain.size(); ++k) {
-        const double d = std::sqrt(ux[k] * ux[k] + uy[k] * uy[k] + uz[k] * uz[k]);
-        if (d > 30) fprintf(stderr, "chain k%zu v%u poly %u disp %g\n", k, er.chain[k], er.chain_polyline[k], d);
       }
     }
     std::vector<uint8_t> blocked;
@@ -508,6 +492,7 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
       rep.roi_vertices = roi.size();
       roi_faces = faces_around(roi);
     }
+    const std::size_t journal_positions_pre = journal.position.size();
     clock.stage("remesh", 0.5);
 
     // 5. Constrained deformation.
@@ -554,6 +539,7 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
       const double dx = now[0] - old[0], dy = now[1] - old[1], dz = now[2] - old[2];
       rep.max_displacement = std::max(rep.max_displacement, std::sqrt(dx * dx + dy * dy + dz * dz));
     }
+    const std::size_t moved_backup_deform = moved_backup.size();
     clock.stage("deform", 0.7);
 
     // 5b. Where the deformation stretched or sheared triangles: the same remesh on the deformed
@@ -781,16 +767,6 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
           pairs = std::move(still);
         }
       }
-      if (std::getenv("LODE_DEBUG_PROJ"))
-        for (const auto& [f, g] : pairs) {
-          std::fprintf(stderr, "pair %u %u:", f, g);
-          for (uint32_t face : {f, g})
-            for (int k = 0; k < 3; ++k) {
-              const uint32_t v = mesh.tri[3 * face + k];
-              std::fprintf(stderr, " %u(%.9g %.9g %.9g)", v, mesh.x[v], mesh.y[v], mesh.z[v]);
-            }
-          std::fprintf(stderr, "\n");
-        }
       rep.self_intersecting_pairs = pairs.size();
       rep.self_intersections_fixed = rep.self_intersections_found - std::min(rep.self_intersections_found, pairs.size());
       clock.stage("self_intersections", 0.95);
@@ -798,8 +774,66 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
     // Every control segment lies on the output, except by up to half the gap a reported merge
     // of two crossing lines closed.
     {
-      const double tol = 1e-6 * std::max(md.diagonal, 1.0);
-      rep.segments_covered = rep.max_snap_gap <= tol + 0.5 * rep.max_crossing_gap * (1 + 1e-9);
+      const double cover_tol = 1e-6 * std::max(md.diagonal, 1.0);
+      rep.segments_covered = rep.max_snap_gap <= cover_tol + 0.5 * rep.max_crossing_gap * (1 + 1e-9);
+    }
+    // Quality of the faces the update created or moved, against those faces as they were.
+    {
+      std::unordered_map<uint32_t, std::array<double, 3>> orig;  // first position of each moved vertex
+      auto note = [&](uint32_t v, const std::array<double, 3>& p) { orig.try_emplace(v, p); };
+      for (std::size_t k = 0; k < journal_positions_pre; ++k) note(journal.position[k].first, journal.position[k].second);
+      for (std::size_t k = 0; k < moved_backup_deform; ++k) note(moved_backup[k].first, moved_backup[k].second);
+      for (std::size_t k = journal_positions_pre; k < journal.position.size(); ++k) note(journal.position[k].first, journal.position[k].second);
+      for (std::size_t k = moved_backup_deform; k < moved_backup.size(); ++k) note(moved_backup[k].first, moved_backup[k].second);
+      std::unordered_map<uint32_t, uint32_t> orig_tri;  // corner -> its first vertex
+      for (const auto& [c, v] : journal.tri) orig_tri.try_emplace(c, v);
+      auto angle_of = [&](const std::array<std::array<double, 3>, 3>& t) {
+        return triangle_min_angle_deg(t[0].data(), t[1].data(), t[2].data());
+      };
+      auto now_pos = [&](uint32_t v) { return std::array<double, 3>{mesh.x[v], mesh.y[v], mesh.z[v]}; };
+      auto old_pos = [&](uint32_t v) {
+        auto it = orig.find(v);
+        return it != orig.end() ? it->second : now_pos(v);
+      };
+      std::vector<uint32_t> changed_faces;
+      {
+        std::vector<uint32_t> cand(roi_faces);
+        for (const auto& [c, v] : journal.tri) cand.push_back(c / 3);
+        std::sort(cand.begin(), cand.end());
+        cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
+        for (uint32_t f : cand) {
+          bool changed = f >= journal.faces;
+          for (int k = 0; k < 3 && !changed; ++k) {
+            const uint32_t c = 3 * f + static_cast<uint32_t>(k);
+            if (orig_tri.count(c) && orig_tri.at(c) != mesh.tri[c]) changed = true;
+            if (orig.count(mesh.tri[c]) && orig.at(mesh.tri[c]) != now_pos(mesh.tri[c])) changed = true;
+          }
+          if (changed) changed_faces.push_back(f);
+        }
+        for (std::size_t f = journal.faces; f < mesh.num_faces(); ++f)
+          if (!std::binary_search(cand.begin(), cand.end(), static_cast<uint32_t>(f))) changed_faces.push_back(static_cast<uint32_t>(f));
+      }
+      auto bin = [](double a, std::array<std::size_t, 6>& h) {
+        h[a < 5 ? 0 : a < 10 ? 1 : a < 20 ? 2 : a < 30 ? 3 : a < 45 ? 4 : 5]++;
+      };
+      rep.quality_before.min_angle_deg = rep.quality_after.min_angle_deg = 180;
+      for (uint32_t f : changed_faces) {
+        const double after = angle_of({now_pos(mesh.tri[3 * f]), now_pos(mesh.tri[3 * f + 1]), now_pos(mesh.tri[3 * f + 2])});
+        bin(after, rep.quality_after.histogram);
+        rep.quality_after.min_angle_deg = std::min(rep.quality_after.min_angle_deg, after);
+        ++rep.quality_after.faces;
+        if (f >= journal.faces) continue;
+        std::array<std::array<double, 3>, 3> t;
+        for (int k = 0; k < 3; ++k) {
+          const uint32_t c = 3 * f + static_cast<uint32_t>(k);
+          const auto it = orig_tri.find(c);
+          t[static_cast<std::size_t>(k)] = old_pos(it != orig_tri.end() ? it->second : mesh.tri[c]);
+        }
+        const double before = angle_of(t);
+        bin(before, rep.quality_before.histogram);
+        rep.quality_before.min_angle_deg = std::min(rep.quality_before.min_angle_deg, before);
+        ++rep.quality_before.faces;
+      }
     }
     rep.output_valid = rep.output_manifold && rep.self_intersecting_pairs == 0 && (rep.output_closed || !input_closed) &&
                        rep.segments_covered;

@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <cstdlib>
 #include <string>
 #include <array>
 #include <bit>
@@ -157,16 +156,6 @@ class FaceCdt {
     if (orient(x1, x2, a) * orient(x1, x2, b) >= 0 || orient(a, b, x1) * orient(a, b, x2) >= 0) return false;
     tri[t1] = {a, x2, x1};
     tri[t2] = {x2, b, x1};
-    sane("flip");
-    return true;
-  }
-  bool sane(const char* what) const {
-    if (!std::getenv("LODE_DEBUG_EMBED")) return true;
-    for (const auto& t : tri)
-      if (orient(t[0], t[1], t[2]) <= 0) {
-        std::fprintf(stderr, "cdt: inverted (%u %u %u) after %s\n", t[0], t[1], t[2], what);
-        return false;
-      }
     return true;
   }
   bool crosses(uint32_t a, uint32_t b, uint32_t r, uint32_t s) const {
@@ -354,7 +343,6 @@ class FaceCdt {
     const P3 p = lerp(pt[r].p, pt[s].p, t);
     const uint32_t x = add_point(p, new_point(p));
     if (!insert_point(x)) return kNone;
-    sane("cut");
     return x;
   }
 };
@@ -950,15 +938,7 @@ class Embedder {
       trace_polyline(l);
       if (!res_.conflicts.empty()) return;
       const auto [c1, c2] = self_overlap(l);
-      if (std::getenv("LODE_DEBUG_EMBED")) {
-        for (uint32_t k : line_pieces_[l]) {
-          const Piece& pc = pieces_[k];
-          if (piece_seg_[k] < 240 || piece_seg_[k] > 248) continue;
-          std::fprintf(stderr, "seg %u piece %u: %u(%d) -> %u(%d) face %u edge %llx\n", piece_seg_[k], k, pc.from, int(pts_[pc.from].kind), pc.to, int(pts_[pc.to].kind), pc.face, (unsigned long long)pc.edge);
-        }
-        std::fprintf(stderr, "overlap %u %u\n", c1, c2);
-      }
-      if (c1 == kNone) return;
+      if (c1 == kNone || attempt == 15) return;  // (the last attempt's path stays, met or not)
       // The placed, unforced anchors strictly after c1 up to c2: demote the middle one.
       // (Key nodes too when there is no other: they stay vertices wherever they are placed.)
       std::vector<uint32_t> cand, keyed;
@@ -1049,6 +1029,18 @@ class Embedder {
     for (std::size_t i = 0; i + 1 < seq.size();) {
       std::size_t j = i + 1;
       while (node_ip_[node_of_[seq[j]]] == kNone) ++j;
+      if (node_of_[seq[i]] == node_of_[seq[j]] && j > i + 1) {
+        // Round a closed line back to its only anchor: the middle point between is placed by
+        // its projection too.
+        const uint32_t mid_node = node_of_[seq[(i + j) / 2]];
+        on_path_[mid_node] = 0;
+        place_node(mid_node);
+        if (node_ip_[mid_node] == kNone) {
+          res_.conflicts.push_back({l, seq[i] - s, l, "its control points all project onto places other control points have"});
+          return;
+        }
+        continue;
+      }
       const uint32_t A = node_ip_[node_of_[seq[i]]], B = node_ip_[node_of_[seq[j]]];
       const uint32_t seg = (seq[i] - s);
       const P3 mid = mul(add(control(seq[i]), control(seq[j])), 0.5);
@@ -1179,7 +1171,6 @@ class Embedder {
         const uint32_t x = cdt.add_point(pts_[q].p, q);
         local[q] = x;
         cdt.split_edge(prev, (i + 1) % 3, x);
-        cdt.sane("boundary point");
         prev = x;
       }
     }
@@ -1207,16 +1198,6 @@ class Embedder {
       cdt.on_constraint[ci].push_back(a);
       cdt.on_constraint[ci].push_back(b);
       if (!cdt.recover(a, b, static_cast<uint32_t>(ci), new_point, merges)) {
-        if (std::getenv("LODE_DEBUG_EMBED")) {
-          auto desc = [&](uint32_t q) {
-            const IPoint& ip = pts_[q];
-            return std::to_string(int(ip.kind)) + ":" + std::to_string(ip.a) + "," + std::to_string(ip.b) + "," + std::to_string(ip.face) + " in=" + std::to_string(in_closure(q, f));
-          };
-          std::fprintf(stderr, "face %u (%u %u %u) piece %u from %s to %s; pieces here %zu points %zu a=%u b=%u\n", f, cv[0], cv[1], cv[2], mine[ci], desc(pc.from).c_str(), desc(pc.to).c_str(), mine.size(), cdt.pt.size(), a, b);
-          for (std::size_t q = 0; q < cdt.pt.size(); ++q) std::fprintf(stderr, "  p%zu %.17g %.17g\n", q, cdt.pt[q].u, cdt.pt[q].v);
-          for (const auto& t : cdt.tri) std::fprintf(stderr, "  t %u %u %u o=%d\n", t[0], t[1], t[2], cdt.orient(t[0], t[1], t[2]));
-          for (std::size_t c2 = 0; c2 < mine.size(); ++c2) std::fprintf(stderr, "  c %u %u\n", local.at(pieces_[mine[c2]].from), local.at(pieces_[mine[c2]].to));
-        }
         res_.conflicts.push_back({0, 0, 0, "internal error: a projective polyline cannot be laid in face " + std::to_string(f)});
         return false;
       }

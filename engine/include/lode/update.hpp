@@ -91,6 +91,18 @@ struct CrossingMerge {
   double gap = 0;                     ///< the distance between the two lines there (model units)
 };
 
+/// Smallest angles of a set of faces: the smallest, and how many fall in
+/// [0, 5), [5, 10), [10, 20), [20, 30), [30, 45), [45, 60] degrees.
+struct AngleHistogram {
+  std::size_t faces = 0;
+  double min_angle_deg = 180;
+  std::array<std::size_t, 6> histogram{};
+  /// Share of the faces whose every angle is at least 20 degrees (1 when there are none).
+  [[nodiscard]] double share_at_least_20() const {
+    return faces ? static_cast<double>(histogram[3] + histogram[4] + histogram[5]) / static_cast<double>(faces) : 1.0;
+  }
+};
+
 struct UpdateReport {
   std::size_t input_vertices = 0, input_faces = 0, output_vertices = 0, output_faces = 0;
   std::size_t faces_reoriented = 0;     ///< faces of the input turned to unify mixed face order
@@ -106,6 +118,9 @@ struct UpdateReport {
   std::size_t roi_vertices = 0, roi_components = 0;
   std::size_t remesh_splits = 0, remesh_flips = 0, remesh_moves = 0;  ///< the ROI's local remesh
   double roi_min_angle_before_deg = 0, roi_min_angle_after_deg = 0;   ///< smallest angle around the ROI
+  /// The faces the update replaced or moved, as they were (before) and the faces it created or
+  /// moved, as they are (after).
+  AngleHistogram quality_before, quality_after;
   double deform_assemble_s = 0, deform_factor_s = 0, deform_solve_s = 0;  ///< inside the deform stage (factor/solve summed over components)
   std::size_t deform_solver_bytes = 0;  ///< the ROI solver's systems and factors (kernels::DeformStats::solver_bytes)
   std::size_t vertices_moved = 0;
