@@ -571,6 +571,46 @@ class Embedder {
         if (!anchor_[n] && run >= p_.anchor_spacing * longest_edge(proj_[node_point_[n]].face)) anchor_[n] = 1;
         if (anchor_[n]) run = 0;
       }
+      if (p_.anchor_deviation > 0) refine_anchors(l);
+    }
+  }
+
+  // Douglas-Peucker between consecutive anchors of polyline l: the point farthest from their
+  // chord becomes an anchor while it lies more than anchor_deviation face sizes off it.
+  void refine_anchors(uint32_t l) {
+    const uint32_t s = lines_.start[l], e = lines_.start[l + 1];
+    const bool closed = lines_.closed[l] != 0;
+    std::vector<uint32_t> an;
+    for (uint32_t i = s; i < e; ++i)
+      if (anchor_[node_of_[i]]) an.push_back(i);
+    if (an.empty()) return;
+    std::vector<std::pair<uint32_t, uint32_t>> todo;  // (from, to) as offsets from s; to may pass e-s (closed)
+    const uint32_t np = e - s;
+    for (std::size_t k = 0; k + 1 < an.size(); ++k) todo.emplace_back(an[k] - s, an[k + 1] - s);
+    if (closed) todo.emplace_back(an.back() - s, an.front() - s + np);
+    else if (an.back() != e - 1) todo.emplace_back(an.back() - s, np - 1);
+    while (!todo.empty()) {
+      const auto [a, b] = todo.back();
+      todo.pop_back();
+      // (Only where the line is sampled finer than its anchors: a chord over a few points is
+      // the line's own shape already, and anchors closer than the mesh cost more than they keep.)
+      if (b <= a + 4) continue;
+      const P3 ca = control(s + a % np), cb = control(s + b % np), d = sub(cb, ca);
+      const double dd = dot(d, d);
+      double worst = 0;
+      uint32_t at = 0;
+      for (uint32_t k = a + 1; k < b; ++k) {
+        const P3 c = control(s + k % np);
+        const double t = dd > 0 ? std::clamp(dot(sub(c, ca), d) / dd, 0.0, 1.0) : 0.0;
+        const double off = norm(sub(c, add(ca, mul(d, t))));
+        if (off > worst) worst = off, at = k;
+      }
+      if (worst == 0) continue;
+      const uint32_t n = node_of_[s + at % np];
+      if (worst <= p_.anchor_deviation * longest_edge(proj_[node_point_[n]].face)) continue;
+      anchor_[n] = 1;
+      todo.emplace_back(a, at);
+      todo.emplace_back(at, b);
     }
   }
 
@@ -889,13 +929,21 @@ class Embedder {
       Piece pc = pieces_[out[k]];
       const P3 from0 = pts_[pc.from].p, to0 = pts_[pc.to].p;
       const double c0 = cum[k - first], c1 = cum[k - first + 1];
-      double last_tau = 0;
-      while (next < phis.size() && (phis[next] * total <= c1 || k + 1 == out.size())) {
-        const double len = c1 - c0;
-        double tau = len > 0 ? (phis[next] * total - c0) / len : 0.5;
-        const double lo = std::max(0.02, last_tau + 0.02);
-        tau = lo < 0.98 ? std::clamp(tau, lo, 0.98) : 0.5 * (last_tau + 1);
-        last_tau = tau;
+      // The places along this piece of the points whose arc-length fractions fall in it:
+      // strictly increasing and apart (a dense line may put hundreds in one piece; clamping
+      // each to the piece's end would stack them on one spot).
+      std::size_t m = 0;
+      while (next + m < phis.size() && (phis[next + m] * total <= c1 || k + 1 == out.size())) ++m;
+      std::vector<double> taus(m);
+      const double len = c1 - c0, gap = std::min(0.02, 0.96 / static_cast<double>(m + 1));
+      for (std::size_t j = 0; j < m; ++j) {
+        const double want = len > 0 ? (phis[next + j] * total - c0) / len : 0.5;
+        taus[j] = std::max(std::clamp(want, 0.02, 0.98), j > 0 ? taus[j - 1] + gap : 0.0);
+      }
+      if (m > 0 && taus[m - 1] > 0.98)
+        for (std::size_t j = 0; j < m; ++j) taus[j] = static_cast<double>(j + 1) / static_cast<double>(m + 1);
+      for (std::size_t j = 0; j < m; ++j) {
+        const double tau = taus[j];
         const P3 P = lerp(from0, to0, tau);
         uint32_t q;
         if (pc.face != kNone) {
@@ -1180,7 +1228,18 @@ class Embedder {
       for (uint32_t q : inner) {
         const uint32_t x = cdt.add_point(pts_[q].p, q);
         local[q] = x;
-        if (!cdt.insert_interior(x)) {
+        // A point a rounding away from the face's border or from another point (an exact tie in
+        // the plane of projection): moved a hair toward the face's centre and tried again (its
+        // vertex goes to its target anyway).
+        bool placed = cdt.insert_interior(x);
+        const P3 centre = mul(add(add(P0, P1), P2), 1.0 / 3.0);
+        for (int attempt = 0; !placed && attempt < 8; ++attempt) {
+          const P3 moved = lerp(pts_[q].p, centre, 1e-9 * std::ldexp(1.0, 3 * attempt));
+          pts_[q].p = moved;
+          cdt.pt[x] = {moved[static_cast<std::size_t>(cdt.axis_u)], moved[static_cast<std::size_t>(cdt.axis_v)], moved, q};
+          placed = cdt.insert_interior(x);
+        }
+        if (!placed) {
           res_.conflicts.push_back({0, 0, 0, "a point of the projective polylines falls on the border of face " + std::to_string(f)});
           return false;
         }

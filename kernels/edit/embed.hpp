@@ -54,6 +54,10 @@ struct EmbedParams {
   /// anchor are placed on the traced path between anchors instead of by their own projection.
   /// 0: every point is an anchor.
   double anchor_spacing = 0.75;
+  /// Between two anchors, a control point farther than this many face sizes from the chord
+  /// joining them becomes an anchor too (Douglas-Peucker): a wavy line digitised finer than the
+  /// mesh keeps its shape in the path, so its deferred points move little to their places.
+  double anchor_deviation = 0.01;
   /// Bound on one trace, in faces crossed.
   std::size_t max_trace_steps = 100000;
 };

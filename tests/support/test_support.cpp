@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cmath>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -18,6 +19,34 @@ void push_top_down(Mesh& m, double depth) {
   for (std::size_t v = 1; v < m.num_vertices(); ++v)
     if (m.z[v] > m.z[top]) top = v;
   m.z[top] -= depth;
+}
+
+Mesh make_fan_pole_lens(uint32_t around, uint32_t rings, double apex) {
+  const double cx = 500000.37, cy = 7000000.81, cz = 250.0, a = 60, b = 40, c = 15;
+  Mesh m;
+  const double pi = 3.14159265358979323846;
+  auto radius = [&](double theta, double phi) { return 1.0 + 0.06 * std::sin(3 * phi) * std::sin(2 * theta) * std::sin(2 * theta); };
+  m.add_vertex(cx, cy, cz + c + apex);  // north pole
+  for (uint32_t i = 1; i <= rings; ++i) {
+    const double theta = pi * i / (rings + 1);
+    for (uint32_t j = 0; j < around; ++j) {
+      const double phi = 2 * pi * j / around;
+      const double r = radius(theta, phi);
+      m.add_vertex(cx + a * r * std::sin(theta) * std::cos(phi), cy + b * r * std::sin(theta) * std::sin(phi),
+                   cz + c * r * std::cos(theta));
+    }
+  }
+  m.add_vertex(cx, cy, cz - c - apex);  // south pole
+  const uint32_t south = static_cast<uint32_t>(m.num_vertices() - 1);
+  auto at = [&](uint32_t i, uint32_t j) { return 1 + (i - 1) * around + j % around; };
+  for (uint32_t j = 0; j < around; ++j) m.add_face(0, at(1, j), at(1, j + 1));
+  for (uint32_t i = 1; i < rings; ++i)
+    for (uint32_t j = 0; j < around; ++j) {
+      m.add_face(at(i, j), at(i + 1, j), at(i + 1, j + 1));
+      m.add_face(at(i, j), at(i + 1, j + 1), at(i, j + 1));
+    }
+  for (uint32_t j = 0; j < around; ++j) m.add_face(south, at(rings, j + 1), at(rings, j));
+  return m;
 }
 
 Mesh make_box(double x0, double y0, double z0, double x1, double y1, double z1) {

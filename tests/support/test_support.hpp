@@ -13,6 +13,13 @@ namespace lode::test {
 /// A unit-free axis-aligned box [lo, hi], 12 triangles, outward-oriented.
 Mesh make_box(double x0, double y0, double z0, double x1, double y1, double z1);
 
+/// A UV-sphere-like lens at mine coordinates (centre 500000.37, 7000000.81, 250): `rings`
+/// latitude rings of `around` vertices, a single vertex at each pole closing a fan of
+/// `around` thin triangles (the end closure of lofted and UV-style wireframes), bumps on the
+/// surface, and each pole raised `apex` metres above the surface so it is a cone apex. Closed,
+/// manifold, outward.
+Mesh make_fan_pole_lens(uint32_t around = 300, uint32_t rings = 40, double apex = 3.0);
+
 /// Moves the topmost vertex (the first of the highest) down by `depth`: through the bottom of
 /// a lens deeper than `depth`, a spike whose faces cross the far side.
 void push_top_down(Mesh& m, double depth);

@@ -1,0 +1,204 @@
+// The update on data nobody here drew and on meshes that break naive embeddings: section edits
+// of the repaired Babbitt wireframe (a fixed subset of scripts/update-sweep.py's sweep), loops
+// through the fan poles of a UV-style lens, crossing sections digitised apart, and a densely
+// digitised line. Every update that reports a valid output is checked on its own: the whole
+// output is a valid closed manifold (lode check), every control point an output vertex bit for
+// bit, every control segment on the output, and the input vertices it did not move bit-identical.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+#include "engine/src/mesh_view.hpp"
+#include "kernels/geometry/measures.hpp"
+#include "kernels/polyline/preprocess.hpp"
+#include "kernels/spatial/scene.hpp"
+#include "lode/check.hpp"
+#include "lode/error.hpp"
+#include "lode/generate.hpp"
+#include "lode/io.hpp"
+#include "lode/repair.hpp"
+#include "lode/section.hpp"
+#include "lode/update.hpp"
+#include "support/test_support.hpp"
+
+using namespace lode;
+
+namespace {
+
+// What an update that says its output is valid must hold, checked independently.
+void expect_valid_output(const Mesh& before, const Polylines& lines, const UpdateResult& r, const std::string& what) {
+  SCOPED_TRACE(what);
+  const UpdateReport& rep = r.report;
+  ASSERT_TRUE(rep.output_valid) << "self-intersecting pairs " << rep.self_intersecting_pairs << ", closed "
+                                << rep.output_closed << ", manifold " << rep.output_manifold << ", segments covered "
+                                << rep.segments_covered << " (max snap gap " << rep.max_snap_gap << "), found " << rep.self_intersections_found << " fixed "
+                                << rep.self_intersections_fixed << ", remesh splits " << rep.remesh_splits << " flips "
+                                << rep.remesh_flips << " moves " << rep.remesh_moves << ", ROI " << rep.roi_vertices;
+  EXPECT_EQ(rep.snap_ratio, 1.0);
+  const CheckReport chk = check(r.mesh);
+  EXPECT_TRUE(chk.valid) << "border " << chk.border_edges << " non-manifold " << chk.non_manifold_edges << " self "
+                         << chk.self_intersecting_pairs << " degenerate " << chk.degenerate_faces;
+  EXPECT_TRUE(chk.closed);
+  // The control points (the drawn lines after the pipeline's own preprocessing) are vertices.
+  kernels::PreprocessParams pp;
+  pp.sample_interval = kernels::mean_edge_length(view(before));
+  pp.crossing_tolerance = 0.02 * pp.sample_interval;
+  const kernels::ControlPolylines cp = kernels::preprocess_polylines(view(lines), pp).lines;
+  std::set<std::array<double, 3>> verts;
+  for (std::size_t v = 0; v < r.mesh.num_vertices(); ++v) verts.insert({r.mesh.x[v], r.mesh.y[v], r.mesh.z[v]});
+  std::size_t missing = 0;
+  for (std::size_t i = 0; i < cp.num_points(); ++i) missing += verts.count({cp.x[i], cp.y[i], cp.z[i]}) ? 0 : 1;
+  EXPECT_EQ(missing, 0u);
+  // Every drawn point on the output (within the 1 mm simplification, or half a merged gap).
+  {
+    const kernels::Scene scene(view(r.mesh));
+    std::vector<double> d(lines.num_points());
+    scene.closest_distances(view(r.mesh), lines.x, lines.y, lines.z, d);
+    double worst = 0;
+    for (double x : d) worst = std::max(worst, x);
+    EXPECT_LE(worst, 1e-3 + 1e-7 + 0.5 * rep.max_crossing_gap);
+  }
+  // Locality: input ids stable, the vertices it did not move bit-identical, no more moved than
+  // the ROI holds.
+  ASSERT_GE(r.mesh.num_vertices(), before.num_vertices());
+  std::size_t changed = 0;
+  for (std::size_t v = 0; v < before.num_vertices(); ++v)
+    changed += (r.mesh.x[v] == before.x[v] && r.mesh.y[v] == before.y[v] && r.mesh.z[v] == before.z[v]) ? 0 : 1;
+  EXPECT_LE(changed, rep.roi_vertices);
+  EXPECT_NEAR(rep.volume_after, chk.signed_volume, 1e-9 * std::fabs(rep.volume_after));
+}
+
+Mesh repaired_babbitt() {
+  static const Mesh m = repair(io::read_mesh(test::real_path("babbitt/Mpz.stl"))).mesh;
+  return m;
+}
+
+Polylines section_edit(const Mesh& m, int axis, double at, double offset, double step) {
+  SectionParams p;
+  p.axis = axis;
+  p.at = at;
+  p.offset = offset;
+  p.step = step;
+  return section(m, p).lines;
+}
+
+}  // namespace
+
+// A fixed subset of the sweep (scripts/update-sweep.py runs all 153): sections at 0.3,
+// 0.5 and 0.7 along x, y and z, pushed 15 ft in, 10 and 25 ft out, resampled at 15 ft.
+TEST(UpdateRobust, BabbittSectionEdits) {
+  const Mesh m = repaired_babbitt();
+  ASSERT_TRUE(check(m).valid);
+  std::size_t valid = 0, refused = 0, total = 0;
+  for (int axis = 0; axis < 3; ++axis)
+    for (double at : {0.3, 0.5, 0.7})
+      for (double offset : {-15.0, 10.0, 25.0}) {
+        const std::string what = "axis " + std::to_string(axis) + " at " + std::to_string(at) + " offset " + std::to_string(offset);
+        const Polylines edit = section_edit(m, axis, at, offset, 15.0);
+        ++total;
+        try {
+          const UpdateResult r = update(m, edit);
+          if (r.report.output_valid) {
+            ++valid;
+            expect_valid_output(m, edit, r, what);
+          } else {
+            ++refused;  // ran, and says why the output is not valid (exit 1)
+            EXPECT_TRUE(r.report.self_intersecting_pairs > 0 || !r.report.segments_covered) << what;
+          }
+        } catch (const ConstraintError& e) {
+          ++refused;
+          EXPECT_NE(std::string(e.what()).find("polyline"), std::string::npos) << what;
+        }
+      }
+  EXPECT_EQ(valid + refused, total);
+  // 25 of the 27 were valid when this was written (2026-12-22); the sweep as a whole 94%.
+  EXPECT_GE(valid, 25u) << valid << " of " << total;
+}
+
+// A UV-style lens whose poles are fans of 300 thin triangles around a cone apex: loops through
+// both poles pushed 1, 2 and 3 m out and 2 m in.
+TEST(UpdateRobust, LoopsThroughFanPoles) {
+  const Mesh lens = test::make_fan_pole_lens(300, 40, 3.0);
+  const CheckReport c0 = check(lens);
+  ASSERT_TRUE(c0.valid);
+  for (double offset : {1.0, 2.0, 3.0, -2.0}) {
+    SectionParams p;
+    p.plane = SectionPlane{{500000.37, 7000000.81, 250.0}, {1, 0, 0}};  // holds the polar axis
+    p.offset = offset;
+    p.step = 2.0;
+    const Polylines loop = section(lens, p).lines;
+    ASSERT_EQ(loop.num_polylines(), 1u);
+    const UpdateResult r = update(lens, loop);
+    EXPECT_TRUE(r.report.output_valid) << offset << ": " << r.report.self_intersecting_pairs << " pairs";
+    if (r.report.output_valid) expect_valid_output(lens, loop, r, "offset " + std::to_string(offset));
+  }
+}
+
+// A cross-section and a long-section digitised separately: at their plan crossing the long
+// section runs 1.5 m above the cross-section. The crossing is merged into one node and
+// reported; 10 m apart with a crossing tolerance of 2 m the update is refused, naming both.
+TEST(UpdateRobust, CrossingSectionsApartAreMergedOrRefused) {
+  GenerateParams g;
+  g.triangles = 20000;
+  const Mesh lens = generate_orebody(g);
+  auto two = [&](double lift) {
+    SectionParams cross;
+    cross.plane = SectionPlane{{g.centre_x + 3.1, g.centre_y, g.centre_z}, {1, 0, 0}};
+    cross.offset = 2.0;
+    cross.step = 8.0;
+    SectionParams along = cross;
+    along.plane = SectionPlane{{g.centre_x, g.centre_y - 2.3, g.centre_z}, {0, 1, 0}};
+    Polylines a = section(lens, cross).lines, b = section(lens, along).lines;
+    for (double& z : b.z) z += lift;
+    Polylines both = a;
+    for (std::size_t l = 0; l < b.num_polylines(); ++l) {
+      both.begin_polyline(b.closed[l] != 0);
+      for (uint32_t i = b.start[l]; i < b.start[l + 1]; ++i) both.add_point(b.x[i], b.y[i], b.z[i]);
+    }
+    return both;
+  };
+  const Polylines near = two(1.5);
+  const UpdateResult r = update(lens, near);
+  ASSERT_GE(r.report.crossing_merges.size(), 2u);  // the top and the bottom of the lens
+  for (const CrossingMerge& mg : r.report.crossing_merges) {
+    EXPECT_NE(mg.polyline, mg.other_polyline);
+    EXPECT_NEAR(mg.gap, 1.5, 0.3);
+  }
+  expect_valid_output(lens, near, r, "1.5 m apart");
+  UpdateParams strict;
+  strict.crossing_tolerance = 2.0;
+  try {
+    (void)update(lens, two(10.0), strict);
+    ADD_FAILURE() << "a 10 m gap passed a 2 m crossing tolerance";
+  } catch (const ConstraintError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("polyline 0"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("polyline 1"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("crossing tolerance"), std::string::npos) << msg;
+  }
+}
+
+// 20,000 points 11 mm apart, wandering across the top of a lens 0.3 m above it.
+TEST(UpdateRobust, DenselyDigitisedLine) {
+  GenerateParams g;
+  g.triangles = 20000;
+  const Mesh lens = generate_orebody(g);
+  const kernels::Scene scene(view(lens));
+  const std::size_t n = 20000;
+  std::vector<double> x(n), y(n), z(n, g.centre_z + 1000);
+  for (std::size_t i = 0; i < n; ++i) {
+    x[i] = g.centre_x - 110 + 0.011 * static_cast<double>(i);
+    y[i] = g.centre_y + 0.5 * std::sin(0.02 * static_cast<double>(i));
+  }
+  std::vector<kernels::SurfacePoint> hit(n);
+  scene.ray_hits(view(lens), x, y, z, {0, 0, -1}, kernels::RaySense::forward, hit);
+  Polylines line;
+  line.begin_polyline(false);
+  for (std::size_t i = 0; i < n; ++i) {
+    ASSERT_NE(hit[i].where, kernels::Location::none);
+    line.add_point(x[i], y[i], hit[i].point[2] + 0.3);
+  }
+  const UpdateResult r = update(lens, line);
+  expect_valid_output(lens, line, r, "dense line");
+}
