@@ -7,6 +7,7 @@
 #include <set>
 
 #include "engine/src/mesh_view.hpp"
+#include "kernels/polyline/plane_section.hpp"
 #include "kernels/spatial/scene.hpp"
 #include "lode/check.hpp"
 #include "lode/error.hpp"
@@ -43,7 +44,96 @@ double max_distance_to(const Mesh& m, const Polylines& p) {
   return worst;
 }
 
+// Points of polyline i where the line turns straight back (its two segments overlap), and pairs
+// of segments that are not neighbours and cross or touch (in the plane of axis k).
+std::pair<std::size_t, std::size_t> folds(const Polylines& p, std::size_t i, int k) {
+  const std::vector<double>* c[3] = {&p.x, &p.y, &p.z};
+  const auto& u = *c[(k + 1) % 3];
+  const auto& v = *c[(k + 2) % 3];
+  const uint32_t s = p.start[i], e = p.start[i + 1], n = e - s;
+  const bool closed = p.closed[i] != 0;
+  auto nx = [&](uint32_t j) { return s + (j - s + 1) % n; };
+  std::size_t back = 0, cross = 0;
+  for (uint32_t j = s; j < e; ++j) {
+    if (!closed && (j == s || j + 1 == e)) continue;
+    const uint32_t a = j == s ? e - 1 : j - 1, c2 = nx(j);
+    const double ax = u[j] - u[a], ay = v[j] - v[a], bx = u[c2] - u[j], by = v[c2] - v[j];
+    if (ax * bx + ay * by < 0 && std::fabs(ax * by - ay * bx) <= 1e-9 * std::hypot(ax, ay) * std::hypot(bx, by)) ++back;
+  }
+  const uint32_t segs = closed ? n : n - 1;
+  auto orient = [&](uint32_t a, uint32_t b, uint32_t q) {
+    const double d = (u[b] - u[a]) * (v[q] - v[a]) - (v[b] - v[a]) * (u[q] - u[a]);
+    return (d > 0) - (d < 0);
+  };
+  for (uint32_t x = 0; x < segs; ++x)
+    for (uint32_t y = x + 2; y < segs; ++y) {
+      if (closed && x == 0 && y == segs - 1) continue;
+      const uint32_t a = s + x, b = nx(a), q = s + y, r = nx(q);
+      const int o1 = orient(a, b, q), o2 = orient(a, b, r), o3 = orient(q, r, a), o4 = orient(q, r, b);
+      // A point of one segment on the other (collinear and within its box) or a proper crossing.
+      auto on = [&](uint32_t p0, uint32_t p1, uint32_t t) {
+        return std::min(u[p0], u[p1]) <= u[t] && u[t] <= std::max(u[p0], u[p1]) && std::min(v[p0], v[p1]) <= v[t] &&
+               v[t] <= std::max(v[p0], v[p1]);
+      };
+      if ((o1 * o2 < 0 && o3 * o4 < 0) || (o1 == 0 && on(a, b, q)) || (o2 == 0 && on(a, b, r)) ||
+          (o3 == 0 && on(q, r, a)) || (o4 == 0 && on(q, r, b)))
+        ++cross;
+    }
+  return {back, cross};
+}
+
 }  // namespace
+
+// A corner cut by a 2 mm segment, pushed in by 15: the short segment's moved copy would come
+// out reversed (its two mitres pass each other) and leave a spike doubling back; it goes, and
+// the corner is the crossing of its neighbours' moved lines.
+TEST(SectionOffset, ShortSegmentAtACornerPushedInLeavesNoSpike) {
+  kernels::SectionLines l;
+  const double pts[][2] = {{0, 0}, {100, 0}, {100, 99.998}, {99.998, 100}, {0, 100}};
+  for (const auto& q : pts) l.x.push_back(500000 + q[0]), l.y.push_back(7000000 + q[1]), l.z.push_back(250);
+  l.start.push_back(5);
+  l.closed.push_back(1);
+  kernels::Plane pl;
+  pl.point = {500000, 7000000, 250};
+  pl.normal = {0, 0, 1};
+  pl.axis = 2;
+  EXPECT_EQ(kernels::offset_section_lines(l, 0, pl, -15.0), 0u);
+  ASSERT_EQ(l.num_polylines(), 1u);
+  ASSERT_EQ(l.x.size(), 4u);
+  const double want[][2] = {{15, 15}, {85, 15}, {85, 85}, {15, 85}};
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_NEAR(l.x[i] - 500000, want[i][0], 1e-6) << i;
+    EXPECT_NEAR(l.y[i] - 7000000, want[i][1], 1e-6) << i;
+  }
+  // Pushed in farther than it is wide, the loop vanishes.
+  kernels::SectionLines gone;
+  for (const auto& q : pts) gone.x.push_back(q[0]), gone.y.push_back(q[1]), gone.z.push_back(0);
+  gone.start.push_back(5);
+  gone.closed.push_back(1);
+  EXPECT_EQ(kernels::offset_section_lines(gone, 0, pl, -60.0), 1u);
+  EXPECT_EQ(gone.num_polylines(), 0u);
+}
+
+// Every section of the repaired Babbitt wireframe the update sweep uses, pushed in and out:
+// no line turns straight back on itself or crosses itself.
+TEST(SectionOffset, BabbittPushedLinesAreSimple) {
+  const RepairResult fixed = repair(io::read_mesh(test::real_path("babbitt/Mpz.stl")));
+  for (int axis = 0; axis < 3; ++axis)
+    for (double at = 0.1; at < 0.91; at += 0.05)
+      for (double offset : {-25.0, -15.0, 10.0, 25.0}) {
+        SectionParams p;
+        p.axis = axis;
+        p.at = at;
+        p.offset = offset;
+        p.step = 15;
+        const SectionResult r = section(fixed.mesh, p);
+        for (std::size_t i = 0; i < r.lines.num_polylines(); ++i) {
+          const auto [back, cross] = folds(r.lines, i, axis);
+          EXPECT_EQ(back, 0u) << axis << " " << at << " " << offset << " line " << i;
+          EXPECT_EQ(cross, 0u) << axis << " " << at << " " << offset << " line " << i;
+        }
+      }
+}
 
 TEST(Section, BoxAtMineCoordinatesGivesOneCounterClockwiseLoop) {
   const Mesh box = test::make_box(500000.0, 7000000.0, 100.0, 500010.0, 7000020.0, 130.0);

@@ -112,8 +112,9 @@ TEST(UpdateRobust, BabbittSectionEdits) {
         }
       }
   EXPECT_EQ(valid + refused, total);
-  // 25 of the 27 were valid when this was written (2026-12-22); the sweep as a whole 94%.
-  EXPECT_GE(valid, 25u) << valid << " of " << total;
+  // All 27 valid since the section offsets stopped doubling back (2026-12-22; the sweep as a
+  // whole 153 of 153).
+  EXPECT_EQ(valid, total) << valid << " of " << total;
 }
 
 // A UV-style lens whose poles are fans of 300 thin triangles around a cone apex: loops through
@@ -201,4 +202,27 @@ TEST(UpdateRobust, DenselyDigitisedLine) {
   }
   const UpdateResult r = update(lens, line);
   expect_valid_output(lens, line, r, "dense line");
+}
+
+// A line that turns straight back on itself (a zero-width spike) cannot lie on any surface:
+// refused as bad input naming the polyline, before anything is done.
+TEST(UpdateRobust, LineDoublingBackIsRefused) {
+  GenerateParams g;
+  g.triangles = 2000;
+  const Mesh lens = generate_orebody(g);
+  Polylines line;
+  line.begin_polyline(false);
+  const double z = g.centre_z;
+  line.add_point(g.centre_x - 40, g.centre_y, z);
+  line.add_point(g.centre_x, g.centre_y, z);
+  line.add_point(g.centre_x + 20, g.centre_y, z);
+  line.add_point(g.centre_x + 10, g.centre_y, z);  // back along the same line
+  line.add_point(g.centre_x + 10, g.centre_y + 30, z);
+  try {
+    (void)update(lens, line);
+    ADD_FAILURE() << "a line doubling back was accepted";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("turns straight back"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("polyline 0"), std::string::npos) << e.what();
+  }
 }

@@ -89,6 +89,7 @@ SectionResult section(const Mesh& mesh, const SectionParams& params) {
   clock.stage("planes", 0.1);
 
   SectionLines lines;
+  std::size_t vanished = 0;  // loops pushed in farther than they are wide
   for (std::size_t i = 0; i < planes.size(); ++i) {
     const std::size_t before = lines.num_polylines();
     const SectionStats st = plane_section(view(mesh), planes[i], lines);
@@ -97,7 +98,7 @@ SectionResult section(const Mesh& mesh, const SectionParams& params) {
     rep.loops += st.loops;
     rep.open_lines += st.open_lines;
     if (lines.num_polylines() > before) ++rep.planes_cutting;
-    if (params.offset != 0) offset_section_lines(lines, before, planes[i], params.offset);
+    if (params.offset != 0) vanished += offset_section_lines(lines, before, planes[i], params.offset);
     if (params.step > 0) resample_section_lines(lines, before, params.step);
     double d = 0;
     for (std::size_t k = 0; k < 3; ++k) d += (planes[i].point[k] - first.point[k]) * un[k];
@@ -107,6 +108,13 @@ SectionResult section(const Mesh& mesh, const SectionParams& params) {
       throw Cancelled("section: cancelled after plane " + std::to_string(i));
   }
   clock.stage("cut", 1.0);
+  if (lines.num_polylines() == 0 && vanished > 0) {
+    std::ostringstream s;
+    s.precision(12);
+    s << "section: every line the planes cut (" << vanished << ") vanishes when pushed in by " << -params.offset
+      << ": each is narrower than twice that";
+    throw InvalidInput(s.str());
+  }
   if (lines.num_polylines() == 0) {
     std::ostringstream s;
     s.precision(12);

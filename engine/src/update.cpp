@@ -215,6 +215,36 @@ Mesh Model::release() {
   return out;
 }
 
+namespace {
+
+// A line that turns straight back on itself (its segments on either side of a point overlap,
+// as a spike of zero width does) cannot lie on any surface: both segments would have to be
+// edges of the mesh, one on top of the other. Refused before anything is done.
+void refuse_doubling_back(const ControlPolylines& cl) {
+  for (uint32_t l = 0; l < cl.num_polylines(); ++l) {
+    const uint32_t s = cl.start[l], e = cl.start[l + 1], k = e - s;
+    if (k < 3) continue;
+    const bool closed = cl.closed[l] != 0;
+    for (uint32_t j = closed ? 0 : 1; j < (closed ? k : k - 1); ++j) {
+      const uint32_t a = s + (j + k - 1) % k, b = s + j, c = s + (j + 1) % k;
+      const double ux = cl.x[b] - cl.x[a], uy = cl.y[b] - cl.y[a], uz = cl.z[b] - cl.z[a];
+      const double wx = cl.x[c] - cl.x[b], wy = cl.y[c] - cl.y[b], wz = cl.z[c] - cl.z[b];
+      const double d = ux * wx + uy * wy + uz * wz;
+      if (!(d < 0)) continue;
+      const double cx = uy * wz - uz * wy, cy = uz * wx - ux * wz, cz = ux * wy - uy * wx;
+      const double uu = ux * ux + uy * uy + uz * uz, ww = wx * wx + wy * wy + wz * wz;
+      if (cx * cx + cy * cy + cz * cz > 1e-18 * uu * ww) continue;  // sine of the turn above 1e-9
+      std::ostringstream m;
+      m.precision(15);
+      m << "control polylines: polyline " << cl.source[l] << " turns straight back on itself at (" << cl.x[b] << ", "
+        << cl.y[b] << ", " << cl.z[b] << "): the segments on either side of that point overlap, and no surface holds both";
+      throw InvalidInput(m.str());
+    }
+  }
+}
+
+}  // namespace
+
 UpdateReport Model::update(const Polylines& polylines, const UpdateParams& params) {
   if (!impl_->scene) throw InvalidInput("update: the model is empty");
   Impl& md = *impl_;
@@ -258,6 +288,7 @@ UpdateReport Model::update(const Polylines& polylines, const UpdateParams& param
   rep.polylines = cl.num_polylines();
   rep.samples = cl.num_points();
   if (cl.num_points() == 0) throw InvalidInput("control polylines: no usable polyline (each needs two distinct points)");
+  refuse_doubling_back(cl);
   clock.stage("preprocess", 0.1);
   ModelAccess::apply(*this, cl, params, ApplyOptions{}, rep, clock, input_closed);
   return rep;

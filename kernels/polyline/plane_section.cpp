@@ -217,7 +217,88 @@ void remove_offset_loops(std::vector<Vec3d>& p, bool closed, const Vec3d& e1, co
 
 }  // namespace
 
-void offset_section_lines(SectionLines& l, std::size_t first, const Plane& plane, double distance) {
+namespace {
+
+// One line pushed within its plane (normal n) by d along its outward normal. Each segment is
+// moved along its own normal and consecutive moved segments are joined where their lines cross
+// (a mitre) or, at a sharp corner turning away from the push, by a bevel (each segment's end
+// moved along its own normal). A segment whose moved copy comes out reversed (a short segment
+// at a corner pushed toward its inside: the mitres at its two ends pass each other) is removed
+// and its neighbours joined directly, until none is: left in, it would be a zero-width spike
+// doubling back on itself, which no surface passes through. Empty when a closed line vanishes
+// (a loop pushed in farther than it is wide).
+std::vector<Vec3d> offset_line(const std::vector<Vec3d>& p, bool closed, const Vec3d& n, double d) {
+  struct Seg {
+    Vec3d a, b, dir, o;
+  };
+  const std::size_t k = p.size(), segs = closed ? k : k - 1;
+  std::vector<Seg> s;
+  for (std::size_t i = 0; i < segs; ++i) {
+    const Vec3d v = p[(i + 1) % k] - p[i];
+    if (!(squared_norm(v) > 0)) continue;
+    s.push_back({p[i], p[(i + 1) % k], unit(v), unit(cross(v, n))});
+  }
+  if (s.empty()) return p;
+  const std::size_t ns = s.size();
+  std::vector<Vec3d> S(ns), E(ns);  // the moved segments' starts and ends
+  auto join = [&](std::size_t a, std::size_t b) {
+    const Seg &A = s[a], &B = s[b];
+    const Vec3d bis = unit(A.o + B.o);
+    const double c = dot(bis, B.o);  // cosine of half the turn
+    const bool away = d * dot(cross(A.o, B.o), n) > 0;
+    const Vec3d ea = A.b + d * A.o, sb = B.a + d * B.o;
+    if (c < 0.5 && away) {
+      E[a] = ea, S[b] = sb;
+      return;
+    }
+    if (b == (a + 1) % ns && squared_norm(A.b - B.a) == 0) {
+      E[a] = S[b] = A.b + (d / std::max(c, 0.05)) * bis;
+      return;
+    }
+    // Not neighbours on the line (segments between them removed): where their moved lines
+    // cross, unless that is far off (nearly parallel), then a bevel.
+    const double den = dot(cross(A.dir, B.dir), n);
+    if (std::fabs(den) > 1e-9) {
+      const double t = dot(cross(sb - ea, B.dir), n) / den;
+      const Vec3d x = ea + t * A.dir;
+      if (norm(x - 0.5 * (ea + sb)) <= 4 * std::fabs(d) + norm(A.b - B.a)) {
+        E[a] = S[b] = x;
+        return;
+      }
+    }
+    E[a] = ea, S[b] = sb;
+  };
+  std::vector<std::size_t> live(ns);
+  for (std::size_t i = 0; i < ns; ++i) live[i] = i;
+  for (;;) {
+    const std::size_t m = live.size();
+    for (std::size_t j = closed ? 0 : 1; j < m; ++j) join(live[(j + m - 1) % m], live[j]);
+    if (!closed) S[live.front()] = s[live.front()].a + d * s[live.front()].o, E[live.back()] = s[live.back()].b + d * s[live.back()].o;
+    if (m == 1 && closed) break;
+    std::vector<std::size_t> keep;
+    for (std::size_t a : live)
+      if (dot(E[a] - S[a], s[a].dir) >= 0) keep.push_back(a);
+    if (keep.size() == m) break;
+    if (closed && keep.size() < 3) return {};
+    if (keep.empty()) break;
+    live = std::move(keep);
+  }
+  std::vector<Vec3d> out;
+  const std::size_t m = live.size();
+  if (!closed) out.push_back(S[live.front()]);
+  for (std::size_t j = closed ? 0 : 1; j < m; ++j) {
+    const std::size_t a = live[(j + m - 1) % m], b = live[j];
+    out.push_back(E[a]);
+    if (squared_norm(S[b] - E[a]) > 0) out.push_back(S[b]);
+  }
+  if (!closed) out.push_back(E[live.back()]);
+  return out;
+}
+
+}  // namespace
+
+std::size_t offset_section_lines(SectionLines& l, std::size_t first, const Plane& plane, double distance) {
+  std::size_t vanished = 0;
   const Vec3d n = unit({plane.normal[0], plane.normal[1], plane.normal[2]});
   // An in-plane frame for the loop cleanup.
   const Vec3d helper = std::fabs(n.x) < 0.9 ? Vec3d{1, 0, 0} : Vec3d{0, 1, 0};
@@ -232,38 +313,21 @@ void offset_section_lines(SectionLines& l, std::size_t first, const Plane& plane
     const std::size_t b = l.start[q], e = l.start[q + 1], k = e - b;
     const bool closed = l.closed[q] != 0;
     std::vector<Vec3d> moved;
+    for (std::size_t i = b; i < e; ++i) moved.push_back(at(l, i));
     if (k >= 2) {
-      const std::size_t segs = closed ? k : k - 1;
-      std::vector<Vec3d> o(segs);  // outward in-plane normal per segment
-      for (std::size_t i = 0; i < segs; ++i) o[i] = unit(cross(at(l, b + (i + 1) % k) - at(l, b + i), n));
-      for (std::size_t i = 0; i < k; ++i) {
-        const bool has_prev = closed || i > 0, has_next = closed || i + 1 < k;
-        const Vec3d op = has_prev ? o[(i + segs - 1) % segs] : o[i];
-        const Vec3d on = has_next ? o[i % segs] : op;
-        const Vec3d here = at(l, b + i);
-        Vec3d bis = unit(op + on);
-        if (squared_norm(bis) == 0) bis = on;
-        const double c = dot(bis, on);
-        // Turning away from the push (a convex corner pushed out, a concave one pushed in):
-        // a bevel, each segment's end moved along its own normal, where a mitre would be
-        // longer than twice the distance; otherwise the mitre.
-        const bool away = distance * dot(cross(op, on), n) > 0;
-        if (c < 0.5 && away) {
-          moved.push_back(here + distance * op);
-          moved.push_back(here + distance * on);
-        } else {
-          moved.push_back(here + (distance / std::max(c, 0.25)) * bis);
-        }
+      moved = offset_line(moved, closed, n, distance);
+      if (moved.empty()) {  // a loop pushed in farther than it is wide: gone
+        ++vanished;
+        continue;
       }
       remove_offset_loops(moved, closed, e1, e2);
-    } else {
-      for (std::size_t i = b; i < e; ++i) moved.push_back(at(l, i));
     }
     for (const Vec3d& v : moved) out.x.push_back(v.x), out.y.push_back(v.y), out.z.push_back(v.z);
     out.start.push_back(static_cast<uint32_t>(out.x.size()));
     out.closed.push_back(l.closed[q]);
   }
   l = std::move(out);
+  return vanished;
 }
 
 void resample_section_lines(SectionLines& l, std::size_t first, double step) {

@@ -52,12 +52,15 @@ struct SectionStats {
 /// lowest face that starts them), so the output does not depend on the thread count.
 SectionStats plane_section(const MeshView& m, const Plane& plane, SectionLines& out);
 
-/// Pushes every point of the polylines [first, out.num_polylines()) within `plane` by `distance`
-/// along the outward in-plane normal (negative: inward): each segment moves by `distance`; at a
-/// point, along the bisector of its two segments' normals (a mitre), or, at a corner sharper
-/// than 120 degrees that the push opens up, one point per segment (a bevel, no spike). The small
-/// loops where the pushed line folds over itself (sharp corners the push closes) are cut out.
-void offset_section_lines(SectionLines& lines, std::size_t first, const Plane& plane, double distance);
+/// Pushes the polylines [first, out.num_polylines()) within `plane` by `distance` along the
+/// outward in-plane normal (negative: inward): each segment moves by `distance` along its
+/// normal and the moved segments are joined where their lines cross (a mitre), or, at a corner
+/// sharper than 120 degrees that the push opens up, by one point per segment (a bevel, no
+/// spike). Segments the push reverses (short ones at corners it closes) are removed and their
+/// neighbours joined, and the small loops where the pushed line folds over itself are cut out,
+/// so no line doubles back on itself. A closed line pushed in farther than it is wide vanishes.
+/// Returns the number of lines that vanished.
+std::size_t offset_section_lines(SectionLines& lines, std::size_t first, const Plane& plane, double distance);
 
 /// Resamples the polylines [first, ...) at arc-length `step`: each polyline gets
 /// ceil(length / step) equal pieces (open lines keep their end points).
