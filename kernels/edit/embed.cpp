@@ -942,8 +942,24 @@ class Embedder {
       }
       if (m > 0 && taus[m - 1] > 0.98)
         for (std::size_t j = 0; j < m; ++j) taus[j] = static_cast<double>(j + 1) / static_cast<double>(m + 1);
+      // A point that would land a hair from an end of its piece (a crossing of a mesh edge, not
+      // yet a node) goes onto that end instead: a vertex there and another a hair away would
+      // make needles no flip or relaxation can remove. Within snap_fraction of the face and a
+      // third of the way to the neighbouring control points, as for anchors.
+      const double size = pc.face != kNone ? longest_edge(pc.face) : len;
       for (std::size_t j = 0; j < m; ++j) {
         const double tau = taus[j];
+        const double reach = std::min(p_.snap_fraction * size, nearest_neighbour_spacing(node_point_[nodes[next]]) / 3);
+        uint32_t snap_to = kNone;
+        if (j == 0 && tau * len <= reach && pts_[pc.from].node == kNone) snap_to = pc.from;
+        else if (j + 1 == m && (1 - tau) * len <= reach && pts_[pc.to].node == kNone && k + 1 < out.size()) snap_to = pc.to;
+        if (snap_to != kNone) {
+          pts_[snap_to].node = nodes[next];
+          node_ip_[nodes[next]] = snap_to;
+          on_path_[nodes[next]] = 1;
+          ++next;
+          continue;
+        }
         const P3 P = lerp(from0, to0, tau);
         uint32_t q;
         if (pc.face != kNone) {
