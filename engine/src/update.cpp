@@ -553,9 +553,11 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
         for (const auto& [v, p] : list) mark[v] = 0;
       }
     } clear_moved{moved_mark, moved_backup};
+    std::vector<double> before_deform(3 * roi.size());  // where the ROI's vertices were
     for (std::size_t s = 0; s < roi.size(); ++s) {
       const uint32_t v = roi[s];
       const std::array<double, 3> old{mesh.x[v], mesh.y[v], mesh.z[v]};
+      before_deform[3 * s] = old[0], before_deform[3 * s + 1] = old[1], before_deform[3 * s + 2] = old[2];
       std::array<double, 3> now;
       if (md.target.get(v) != IndexScratch::kNone) {
         const uint32_t k = md.target.get(v);
@@ -575,10 +577,36 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
 
     // 5b. Where the deformation stretched or sheared triangles: the same remesh on the deformed
     // surface (projection onto it as it now is), the chains in place.
+    // Only there: the faces whose smallest angle the solve took below 20 degrees (or made
+    // worse below it); none, no second pass. The needles the first pass could not remove are
+    // not tried again.
+    std::vector<uint32_t> stretched;
     if (params.remesh) {
+      IndexScratch at;
+      at.ensure(mesh.num_vertices());
+      for (std::size_t s = 0; s < roi.size(); ++s) at.set(roi[s], static_cast<uint32_t>(s));
+      auto was = [&](uint32_t v) {
+        const uint32_t s = at.get(v);
+        return s == IndexScratch::kNone ? std::array<double, 3>{mesh.x[v], mesh.y[v], mesh.z[v]}
+                                        : std::array<double, 3>{before_deform[3 * s], before_deform[3 * s + 1], before_deform[3 * s + 2]};
+      };
+      for (uint32_t f : roi_faces) {
+        const uint32_t t[3] = {mesh.tri[3 * f], mesh.tri[3 * f + 1], mesh.tri[3 * f + 2]};
+        const std::array<double, 3> a{mesh.x[t[0]], mesh.y[t[0]], mesh.z[t[0]]}, b{mesh.x[t[1]], mesh.y[t[1]], mesh.z[t[1]]},
+            c{mesh.x[t[2]], mesh.y[t[2]], mesh.z[t[2]]};
+        const double now = triangle_min_angle_deg(a.data(), b.data(), c.data());
+        if (!(now < 20)) continue;
+        const std::array<double, 3> a0 = was(t[0]), b0 = was(t[1]), c0 = was(t[2]);
+        const double then = triangle_min_angle_deg(a0.data(), b0.data(), c0.data());
+        if (now < std::min(then, 20.0) - 1) stretched.insert(stretched.end(), t, t + 3);
+      }
+      std::sort(stretched.begin(), stretched.end());
+      stretched.erase(std::unique(stretched.begin(), stretched.end()), stretched.end());
+    }
+    if (params.remesh && !stretched.empty()) {
       LocalRemeshParams post = rmp;
-      for (uint32_t v = static_cast<uint32_t>(journal.vertices); v < mesh.num_vertices(); ++v) focus.push_back(v);
-      const LocalRemeshStats rs = remesh_region(em, roi, er.chain, er.chain_edges, focus, post);
+      post.focus_only = true;
+      const LocalRemeshStats rs = remesh_region(em, roi, er.chain, er.chain_edges, stretched, post);
       rep.remesh_splits += rs.splits;
       rep.remesh_flips += rs.flips;
       rep.remesh_moves += rs.moves;

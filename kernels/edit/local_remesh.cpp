@@ -96,7 +96,7 @@ class Remesher {
         if (p_.target_edge > 0)
           for (int k = 0; k < 3; ++k)
             if (norm(sub(pos(t[k]), pos(t[(k + 1) % 3]))) > 2.0 * std::min(p_.max_edge, p_.target_edge)) long_edge = true;
-        if (long_edge || shape_bad(t, near))
+        if ((near || !p_.focus_only) && (long_edge || shape_bad(t, near)))
           for (uint32_t v : t)
             if (in_roi.get(v) != IndexScratch::kNone) seeds.push_back(v);
       });

@@ -43,6 +43,9 @@ struct LocalRemeshParams {
   bool split = true, flip = true, relax = true;
   /// Project relaxed vertices onto the region's surface as it was when the call began.
   bool project = true;
+  /// Work only on the faces at the focus: the needles and caps elsewhere are left as they are
+  /// (a second pass, after a first that has tried them).
+  bool focus_only = false;
   /// Split edges of a free vertex whose fan has faces more than this obtuse (degrees); 180: never.
   double max_angle_deg = 180;
 };
