@@ -590,15 +590,28 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
         return s == IndexScratch::kNone ? std::array<double, 3>{mesh.x[v], mesh.y[v], mesh.z[v]}
                                         : std::array<double, 3>{before_deform[3 * s], before_deform[3 * s + 1], before_deform[3 * s + 2]};
       };
+      // The cosine of a triangle's smallest angle (its largest cosine): no trigonometry over
+      // the ROI's faces. 20 degrees: 0.9397; a degree worse near there: 0.005 more.
+      auto max_cos = [](const std::array<double, 3>& a, const std::array<double, 3>& b, const std::array<double, 3>& c) {
+        double best = -1;
+        const std::array<double, 3>* p[3] = {&a, &b, &c};
+        for (int k = 0; k < 3; ++k) {
+          const auto &o = *p[k], &e1 = *p[(k + 1) % 3], &e2 = *p[(k + 2) % 3];
+          const double ax = e1[0] - o[0], ay = e1[1] - o[1], az = e1[2] - o[2], bx = e2[0] - o[0], by = e2[1] - o[1], bz = e2[2] - o[2];
+          const double l = std::sqrt((ax * ax + ay * ay + az * az) * (bx * bx + by * by + bz * bz));
+          if (!(l > 0)) return 1.0;
+          best = std::max(best, (ax * bx + ay * by + az * bz) / l);
+        }
+        return best;
+      };
+      constexpr double kCos20 = 0.9396926207859084;
       for (uint32_t f : roi_faces) {
         const uint32_t t[3] = {mesh.tri[3 * f], mesh.tri[3 * f + 1], mesh.tri[3 * f + 2]};
-        const std::array<double, 3> a{mesh.x[t[0]], mesh.y[t[0]], mesh.z[t[0]]}, b{mesh.x[t[1]], mesh.y[t[1]], mesh.z[t[1]]},
-            c{mesh.x[t[2]], mesh.y[t[2]], mesh.z[t[2]]};
-        const double now = triangle_min_angle_deg(a.data(), b.data(), c.data());
-        if (!(now < 20)) continue;
-        const std::array<double, 3> a0 = was(t[0]), b0 = was(t[1]), c0 = was(t[2]);
-        const double then = triangle_min_angle_deg(a0.data(), b0.data(), c0.data());
-        if (now < std::min(then, 20.0) - 1) stretched.insert(stretched.end(), t, t + 3);
+        const double now = max_cos({mesh.x[t[0]], mesh.y[t[0]], mesh.z[t[0]]}, {mesh.x[t[1]], mesh.y[t[1]], mesh.z[t[1]]},
+                                   {mesh.x[t[2]], mesh.y[t[2]], mesh.z[t[2]]});
+        if (!(now > kCos20)) continue;
+        const double then = max_cos(was(t[0]), was(t[1]), was(t[2]));
+        if (now > std::max(then, kCos20) + 0.005) stretched.insert(stretched.end(), t, t + 3);
       }
       std::sort(stretched.begin(), stretched.end());
       stretched.erase(std::unique(stretched.begin(), stretched.end()), stretched.end());

@@ -105,7 +105,7 @@ class Remesher {
     for (uint32_t v : seeds)
       if (local_.get(v) == IndexScratch::kNone) local_.set(v, static_cast<uint32_t>(region_.size())), region_.push_back(v), frontier.push_back(v);
     std::vector<uint32_t> ring;
-    for (int r = 0; r < 2; ++r) {
+    for (int r = 0; r < p_.rings; ++r) {
       std::vector<uint32_t> next;
       for (uint32_t v : frontier) {
         ring.clear();
@@ -339,10 +339,18 @@ class Remesher {
     const P3 A = pos(a), B = pos(b), D = pos(d), E = pos(e);
     const P3 n1 = cross(sub(B, A), sub(D, A)), n2 = cross(sub(D, E), sub(B, E));
     const double crease = p_.flip_crease_deg * std::numbers::pi / 180;
-    if (angle_between(n1, n2) > crease) return false;
+    // Angles against the crease by cosines (no trigonometry in the hot loop): the angle between
+    // u and v exceeds the crease when u.v < cos(crease) |u| |v|.
+    const double cc = std::cos(crease);
+    auto wider = [cc](const P3& u, const P3& v) {
+      const double uu = dot(u, u), vv = dot(v, v);
+      if (!(uu > 0 && vv > 0)) return false;
+      return dot(u, v) < cc * std::sqrt(uu * vv);
+    };
+    if (wider(n1, n2)) return false;
     const P3 n3 = cross(sub(B, A), sub(E, A)), n4 = cross(sub(D, E), sub(A, E));
     const P3 navg = add(n1, n2);
-    if (!(dot(n3, navg) > 0 && dot(n4, navg) > 0) || angle_between(n3, n4) > crease) return false;
+    if (!(dot(n3, navg) > 0 && dot(n4, navg) > 0) || wider(n3, n4)) return false;
     const double before = std::max(max_cos(A, B, D), max_cos(E, D, B));
     const double after = std::max(max_cos(A, B, E), max_cos(E, D, A));
     if (!(after < before - 1e-12)) return false;

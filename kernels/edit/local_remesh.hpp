@@ -32,6 +32,7 @@ struct LocalRemeshParams {
   double gradation = 0.5;  ///< growth of the target length per unit of distance from them
   double max_edge = std::numeric_limits<double>::infinity();  ///< the target never exceeds this
   int iterations = 3;      ///< rounds of split, flip and relax
+  int rings = 2;           ///< rings of vertices around the bad faces worked on with them
   int relax_sweeps = 1;    ///< relaxation sweeps per round
   double relax_lambda = 0.6;
   /// Flips only between faces whose normals differ by less than this (degrees): a flip across a
