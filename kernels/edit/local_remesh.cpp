@@ -126,7 +126,8 @@ class Remesher {
     focus_.assign(region_.size(), all_focus ? 1 : 0);
     for (uint32_t i = 0; i < region_.size(); ++i)
       if (in_focus.get(region_[i]) != IndexScratch::kNone) focus_[i] = 1;
-    if (!region_.empty()) distances();
+    // The distances from the locked vertices are computed when a long edge first needs them
+    // (most updates split nothing).
   }
 
   // Outside [20, 135] degrees near the focus, a needle or a cap elsewhere.
@@ -177,6 +178,7 @@ class Remesher {
   IndexScratch chain_;  // the locked vertices
   std::vector<uint8_t> locked_, focus_;
   std::vector<double> dist_;
+  bool have_dist_ = false;
   std::vector<double> rx_, ry_, rz_;  // the surface at the start, for projection
   std::vector<uint32_t> rtri_;
   std::unique_ptr<Scene> ref_;
@@ -251,7 +253,7 @@ class Remesher {
 
   // Faces with an edge longer than twice its target (between two region vertices, not
   // locked), and faces with an angle outside [20, 135] degrees.
-  void classify(const std::vector<uint32_t>& faces, std::vector<uint32_t>& too_long, std::vector<uint32_t>& bad) const {
+  void classify(const std::vector<uint32_t>& faces, std::vector<uint32_t>& too_long, std::vector<uint32_t>& bad) {
     for (uint32_t f : faces) {
       const uint32_t t[3] = {m_.tri[3 * f], m_.tri[3 * f + 1], m_.tri[3 * f + 2]};
       const P3 A = pos(t[0]), B = pos(t[1]), C = pos(t[2]);
@@ -264,7 +266,10 @@ class Remesher {
         for (int k = 0; k < 3; ++k) {
           const uint32_t a = t[k], b = t[(k + 1) % 3];
           if (!in(a) || !in(b)) continue;
-          if (norm(sub(pos(a), pos(b))) > 2.0 * target(0.5 * (dist(a) + dist(b)))) {
+          const double len = norm(sub(pos(a), pos(b)));
+          if (!(len > 2.0 * std::min(p_.max_edge, p_.target_edge))) continue;  // below any target
+          ensure_distances();
+          if (len > 2.0 * target(0.5 * (dist(a) + dist(b)))) {
             too_long.push_back(f);
             break;
           }
@@ -284,7 +289,12 @@ class Remesher {
     if (!rtri_.empty()) ref_ = std::make_unique<Scene>(MeshView{rx_, ry_, rz_, rtri_}, SceneBuild::fast_build);
   }
 
+  void ensure_distances() {
+    if (!have_dist_) distances(), have_dist_ = true;
+  }
+
   void split_pass(const std::vector<uint32_t>& faces) {
+    ensure_distances();
     struct Cand {
       double len;
       uint32_t b, d;
@@ -365,17 +375,27 @@ class Remesher {
         const uint32_t b = m_.tri[3 * f + k], d = m_.tri[3 * f + (k + 1) % 3];
         if (in(b) && in(d)) edges.emplace_back(std::min(b, d), std::max(b, d));
       }
-    std::sort(edges.begin(), edges.end());
-    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
-    for (int pass = 0; pass < 3; ++pass) {
-      std::size_t flipped = 0;
+    // Later passes try only the edges of the quads a flip changed: an edge whose two faces
+    // did not change gives the same answer again.
+    for (int pass = 0; pass < 3 && !edges.empty(); ++pass) {
+      std::sort(edges.begin(), edges.end());
+      edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+      std::vector<std::pair<uint32_t, uint32_t>> next;
+      auto again = [&](uint32_t x, uint32_t y) {
+        if (in(x) && in(y)) next.emplace_back(std::min(x, y), std::max(x, y));
+      };
       for (const auto& [b, d] : edges) {
         const uint32_t h = find_halfedge(m_, b, d);
         if (h == kNoCorner) continue;
-        if (try_flip(prev_corner(h))) ++flipped;
+        const uint32_t c = prev_corner(h);
+        if (m_.ct.edge_status[c] != EdgeStatus::manifold) continue;
+        const uint32_t a = m_.tri[c], e = m_.tri[m_.ct.opp[c]];
+        const uint32_t fb = m_.tri[next_corner(c)], fd = m_.tri[prev_corner(c)];
+        if (!try_flip(c)) continue;
+        ++st_.flips;
+        again(a, fb), again(fb, e), again(e, fd), again(fd, a);
       }
-      st_.flips += flipped;
-      if (flipped == 0) break;
+      edges = std::move(next);
     }
   }
 
@@ -449,11 +469,17 @@ class Remesher {
   // each kept in region order when no face around it turns over and its fan's worst angle does
   // not get worse (or stays above 30 degrees).
   void relax_sweep(const std::vector<uint32_t>& movers) {
+    // A move its own fan refuses before projection (projection moves it by far less than the
+    // step) is not projected: most refused moves are refused there.
     std::vector<uint32_t> who;
     std::vector<double> qx, qy, qz;
     for (uint32_t v : movers) {
       P3 now;
       if (!proposal(v, now)) continue;
+      if (!acceptable(v, now)) {
+        ++st_.rejected_moves;
+        continue;
+      }
       who.push_back(v);
       qx.push_back(now[0]), qy.push_back(now[1]), qz.push_back(now[2]);
     }
@@ -465,35 +491,40 @@ class Remesher {
       qo.coherent = true;
       ref_->closest_points(MeshView{rx_, ry_, rz_, rtri_}, qx, qy, qz, proj, qo);
     }
-    const double good = 0.8660254037844387;  // cos 30: a fan this good may get a little worse
     for (std::size_t k = 0; k < who.size(); ++k) {
       const uint32_t v = who[k];
       P3 now{qx[k], qy[k], qz[k]};
       if (ref_ && proj[k].where != Location::none) now = proj[k].point;
-      const P3 V = pos(v);
-      if (now == V) continue;
-      double worst = -1, worst_now = -1;  // the largest cosine: the smallest angle
-      bool ok = true;
-      P3 normal{0, 0, 0};
-      for_each_fan_corner(m_.ct, v, [&](uint32_t c) {
-        normal = add(normal, cross(sub(pos(m_.tri[next_corner(c)]), V), sub(pos(m_.tri[prev_corner(c)]), V)));
-      });
-      for_each_fan_corner(m_.ct, v, [&](uint32_t c) {
-        if (!ok) return;
-        const P3 P1 = pos(m_.tri[next_corner(c)]), P2 = pos(m_.tri[prev_corner(c)]);
-        const P3 before = cross(sub(P1, V), sub(P2, V)), after = cross(sub(P1, now), sub(P2, now));
-        // Turned over, or tilted more than 60 degrees from the fan's normal.
-        if (!(dot(before, after) > 0) || dot(after, normal) < 0.5 * norm(after) * norm(normal)) ok = false;
-        worst = std::max(worst, max_cos(V, P1, P2));
-        worst_now = std::max(worst_now, max_cos(now, P1, P2));
-      });
-      if (!ok || !(worst_now <= worst + 1e-12 || worst_now <= good)) {
+      if (now == pos(v)) continue;
+      if (!acceptable(v, now)) {
         ++st_.rejected_moves;
         continue;
       }
       move_vertex(m_, v, now[0], now[1], now[2]);
       ++st_.moves;
     }
+  }
+
+  // v may go to `now` when no face around it turns over or tilts more than 60 degrees from the
+  // fan's normal, and its fan's worst angle does not get worse (or stays above 30 degrees).
+  bool acceptable(uint32_t v, const P3& now) const {
+    const double good = 0.8660254037844387;  // cos 30: a fan this good may get a little worse
+    const P3 V = pos(v);
+    double worst = -1, worst_now = -1;  // the largest cosine: the smallest angle
+    bool ok = true;
+    P3 normal{0, 0, 0};
+    for_each_fan_corner(m_.ct, v, [&](uint32_t c) {
+      normal = add(normal, cross(sub(pos(m_.tri[next_corner(c)]), V), sub(pos(m_.tri[prev_corner(c)]), V)));
+    });
+    for_each_fan_corner(m_.ct, v, [&](uint32_t c) {
+      if (!ok) return;
+      const P3 P1 = pos(m_.tri[next_corner(c)]), P2 = pos(m_.tri[prev_corner(c)]);
+      const P3 before = cross(sub(P1, V), sub(P2, V)), after = cross(sub(P1, now), sub(P2, now));
+      if (!(dot(before, after) > 0) || dot(after, normal) < 0.5 * norm(after) * norm(normal)) ok = false;
+      worst = std::max(worst, max_cos(V, P1, P2));
+      worst_now = std::max(worst_now, max_cos(now, P1, P2));
+    });
+    return ok && (worst_now <= worst + 1e-12 || worst_now <= good);
   }
 };
 
