@@ -783,6 +783,34 @@ class Embedder {
     for (std::size_t step = 0;; ++step) {
       if (step >= p_.max_trace_steps || walked > reach) return false;
       const Cross& x = path.back();
+      if (!(x.t > 1e-9) || !(x.t < 1 - 1e-9)) {
+        // Through a vertex (a crossing at, or snapped to, an end of its edge): on from there
+        // into whichever face of its fan the plane leaves forward, across the edge opposite
+        // the vertex; arrived when B lies in a face of the fan.
+        const uint32_t v = !(x.t > 1e-9) ? x.lo : x.hi;
+        const P3 pv = vpos(v);
+        bool arrived = false;
+        for_each_fan_corner(m_.ct, v, [&](uint32_t c) {
+          if (!arrived && in_closure(B, face_of(c))) arrived = true, last_face = face_of(c);
+        });
+        if (arrived) break;
+        const double from = dot(sub(pv, PA), dh);
+        double most = from;
+        Cross nx;
+        for_each_fan_corner(m_.ct, v, [&](uint32_t c) {
+          const uint32_t a = m_.tri[next_corner(c)], b = m_.tri[prev_corner(c)];
+          // Not onto the far side of a thin plate or a sharp ridge through v.
+          if (!(dot(cross(sub(vpos(a), pv), sub(vpos(b), pv)), nsum) > 0)) return;
+          Cross q;
+          if (!crossing(a, b, q) || q.p == pv) return;
+          const double pr = dot(sub(q.p, PA), dh);
+          if (pr > most) most = pr, nx = q, nx.face = face_of(c);
+        });
+        if (nx.lo == kNone) return false;
+        walked += norm(sub(nx.p, x.p));
+        path.push_back(nx);
+        continue;
+      }
       const uint32_t cur = x.face;
       // Across edge lo-hi from face cur.
       uint32_t c = find_halfedge(m_, x.lo, x.hi);
