@@ -6,6 +6,8 @@
 // bit, every control segment on the output, and the input vertices it did not move bit-identical.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <set>
 
@@ -67,6 +69,26 @@ void expect_valid_output(const Mesh& before, const Polylines& lines, const Updat
     changed += (r.mesh.x[v] == before.x[v] && r.mesh.y[v] == before.y[v] && r.mesh.z[v] == before.z[v]) ? 0 : 1;
   EXPECT_LE(changed, rep.roi_vertices);
   EXPECT_NEAR(rep.volume_after, chk.signed_volume, 1e-9 * std::fabs(rep.volume_after));
+  // The quality report: every output face whose vertex set the input did not have is counted
+  // as created (the report may count more: a face re-made from the same vertices), and its
+  // histogram adds up.
+  std::set<std::array<uint32_t, 3>> input_faces;
+  for (std::size_t f = 0; f < before.num_faces(); ++f) {
+    std::array<uint32_t, 3> t{before.tri[3 * f], before.tri[3 * f + 1], before.tri[3 * f + 2]};
+    std::sort(t.begin(), t.end());
+    input_faces.insert(t);
+  }
+  std::size_t new_faces = 0;
+  for (std::size_t f = 0; f < r.mesh.num_faces(); ++f) {
+    std::array<uint32_t, 3> t{r.mesh.tri[3 * f], r.mesh.tri[3 * f + 1], r.mesh.tri[3 * f + 2]};
+    std::sort(t.begin(), t.end());
+    new_faces += input_faces.count(t) ? 0 : 1;
+  }
+  EXPECT_GE(rep.quality_created.faces, new_faces);
+  EXPECT_LE(rep.quality_created.faces, rep.quality_after.faces);
+  std::size_t binned = 0;
+  for (std::size_t b : rep.quality_created.histogram) binned += b;
+  EXPECT_EQ(binned, rep.quality_created.faces);
 }
 
 Mesh repaired_babbitt() {

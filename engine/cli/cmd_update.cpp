@@ -45,7 +45,11 @@ Json update_report_json(const UpdateReport& r) {
                 {"histogram_deg", {{"0-5", h.histogram[0]}, {"5-10", h.histogram[1]}, {"10-20", h.histogram[2]},
                                    {"20-30", h.histogram[3]}, {"30-45", h.histogram[4]}, {"45-60", h.histogram[5]}}}};
   };
-  j["quality"] = {{"changed_faces_before", hist(r.quality_before)}, {"changed_faces_after", hist(r.quality_after)}};
+  j["quality"] = {{"changed_faces_before", hist(r.quality_before)},
+                  {"changed_faces_after", hist(r.quality_after)},
+                  {"created_faces", hist(r.quality_created)},
+                  {"moved_faces_made_below_20_deg", r.moved_faces_made_below_20},
+                  {"moved_faces_made_below_5_deg", r.moved_faces_made_below_5}};
   j["remesh"] = {{"splits", r.remesh_splits}, {"flips", r.remesh_flips}, {"moves", r.remesh_moves},
                  {"min_angle_deg_before", r.roi_min_angle_before_deg}, {"min_angle_deg_after", r.roi_min_angle_after_deg}};
   j["energy"] = r.energy;

@@ -888,12 +888,22 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
       auto bin = [](double a, std::array<std::size_t, 6>& h) {
         h[a < 5 ? 0 : a < 10 ? 1 : a < 20 ? 2 : a < 30 ? 3 : a < 45 ? 4 : 5]++;
       };
-      rep.quality_before.min_angle_deg = rep.quality_after.min_angle_deg = 180;
+      rep.quality_before.min_angle_deg = rep.quality_after.min_angle_deg = rep.quality_created.min_angle_deg = 180;
       for (uint32_t f : changed_faces) {
         const double after = angle_of({now_pos(mesh.tri[3 * f]), now_pos(mesh.tri[3 * f + 1]), now_pos(mesh.tri[3 * f + 2])});
         bin(after, rep.quality_after.histogram);
         rep.quality_after.min_angle_deg = std::min(rep.quality_after.min_angle_deg, after);
         ++rep.quality_after.faces;
+        bool created = f >= journal.faces;
+        for (int k = 0; k < 3 && !created; ++k) {
+          const auto it = orig_tri.find(3 * f + static_cast<uint32_t>(k));
+          created = it != orig_tri.end() && it->second != mesh.tri[3 * f + static_cast<uint32_t>(k)];
+        }
+        if (created) {
+          bin(after, rep.quality_created.histogram);
+          rep.quality_created.min_angle_deg = std::min(rep.quality_created.min_angle_deg, after);
+          ++rep.quality_created.faces;
+        }
         if (f >= journal.faces) continue;
         std::array<std::array<double, 3>, 3> t;
         for (int k = 0; k < 3; ++k) {
@@ -905,6 +915,10 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
         bin(before, rep.quality_before.histogram);
         rep.quality_before.min_angle_deg = std::min(rep.quality_before.min_angle_deg, before);
         ++rep.quality_before.faces;
+        if (!created) {
+          rep.moved_faces_made_below_20 += before >= 20 && after < 20 ? 1 : 0;
+          rep.moved_faces_made_below_5 += before >= 5 && after < 5 ? 1 : 0;
+        }
       }
     }
     rep.output_valid = rep.output_manifold && rep.self_intersecting_pairs == 0 && (rep.output_closed || !input_closed) &&

@@ -121,6 +121,12 @@ struct UpdateReport {
   /// The faces the update replaced or moved, as they were (before) and the faces it created or
   /// moved, as they are (after).
   AngleHistogram quality_before, quality_after;
+  /// The measure of quality kept: the faces the update created (new, or re-made from
+  /// other vertices), as they are; and of the input faces it only moved, how many it took from
+  /// every angle >= 20 degrees to below 20, and from >= 5 to below 5 (moved faces that were
+  /// already below are the input's own).
+  AngleHistogram quality_created;
+  std::size_t moved_faces_made_below_20 = 0, moved_faces_made_below_5 = 0;
   double deform_assemble_s = 0, deform_factor_s = 0, deform_solve_s = 0;  ///< inside the deform stage (factor/solve summed over components)
   std::size_t deform_solver_bytes = 0;  ///< the ROI solver's systems and factors (kernels::DeformStats::solver_bytes)
   std::size_t vertices_moved = 0;
