@@ -95,6 +95,40 @@ TEST(AdversarialUpdate, LinesFarFromTheModel) {
   EXPECT_THROW(update(lens(), over_top({{-100, 0}, {0, 20}}, 400.0), strict), ConstraintError);
 }
 
+// A line at 1e300 (or in another coordinate system) is not an edit of the model: refused as
+// bad input naming the polyline and point, before anything overflows; nothing is written.
+TEST(AdversarialUpdate, LineAtAnAbsurdDistanceIsRefused) {
+  for (double far : {1e300, 1e12}) {
+    Polylines line;
+    line.begin_polyline(false);
+    line.add_point(far, 7000000, 250);
+    line.add_point(far, 7000010, 250);
+    try {
+      (void)update(lens(), line);
+      ADD_FAILURE() << far << " accepted";
+    } catch (const InvalidInput& e) {
+      EXPECT_NE(std::string(e.what()).find("control polyline 0, point 0"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("coordinate system"), std::string::npos) << e.what();
+    }
+  }
+  test::TempDir tmp;
+  io::write_mesh(lens(), tmp.path() / "m.ply");
+  {
+    std::ofstream f(tmp.path() / "far.csv");
+    f << "id,x,y,z\n0,1e300,7000000,250\n0,1e300,7000010,250\n";
+  }
+  const auto r = test::run_lode({"update", "--mesh", (tmp.path() / "m.ply").string(), "--lines",
+                                 (tmp.path() / "far.csv").string(), "--out", (tmp.path() / "o.ply").string()});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(tmp.path() / "o.ply"));
+  // A face count of 0 is refused in a line, not with the range of a double.
+  const auto s = test::run_lode({"simplify", "--mesh", (tmp.path() / "m.ply").string(), "--faces", "0", "--out",
+                                 (tmp.path() / "s.ply").string()});
+  EXPECT_EQ(s.exit_code, 2);
+  EXPECT_NE(s.err.find("must be greater than 0"), std::string::npos) << s.err;
+  EXPECT_LT(s.err.size(), 200u) << s.err;
+}
+
 TEST(AdversarialUpdate, SelfCrossingDoublingBackRepeatedAndCollinear) {
   // A figure of eight crossing itself.
   Polylines eight;

@@ -1,6 +1,9 @@
 // Shared helpers of the `lode` command; see cli.hpp.
 #include "engine/cli/cli.hpp"
 
+#include <cmath>
+#include <stdexcept>
+
 #include <algorithm>
 #include <iostream>
 
@@ -26,15 +29,47 @@ void check_memory(const Common& common, std::size_t vertices, std::size_t faces,
                        std::to_string(static_cast<long>(common.max_memory_mb)) + " MB");
 }
 
+namespace {
+
+CLI::Validator number_check(bool strict) {
+  return CLI::Validator(
+      [strict](std::string& text) -> std::string {
+        double v = 0;
+        try {
+          std::size_t used = 0;
+          v = std::stod(text, &used);
+          if (used != text.size()) return "'" + text + "' is not a number";
+        } catch (const std::exception&) {
+          return "'" + text + "' is not a number";
+        }
+        if (!std::isfinite(v)) return "'" + text + "' is not a finite number";
+        if (strict ? !(v > 0) : !(v >= 0)) return text + ": must be " + (strict ? "greater than 0" : "0 or more");
+        return {};
+      },
+      strict ? "POSITIVE" : "NONNEGATIVE");
+}
+
+}  // namespace
+
+const CLI::Validator& positive() {
+  static const CLI::Validator v = number_check(true);
+  return v;
+}
+
+const CLI::Validator& non_negative() {
+  static const CLI::Validator v = number_check(false);
+  return v;
+}
+
 void add_common_options(CLI::App& app, Common& common) {
   app.add_option("--threads", common.threads, "Worker threads for this run (0: all cores)")
       ->default_val(0)
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   app.add_flag("--quiet,-q", common.quiet, "No summary on stderr");
   app.add_option("--max-memory", common.max_memory_mb,
                  "Refuse inputs whose estimated peak memory exceeds this many MB (0: no limit)")
       ->default_val(0.0)
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
 }
 
 void write_report(const std::filesystem::path& path, const Json& report) {

@@ -52,6 +52,11 @@ struct Command {
   std::function<int()> run;
 };
 
+/// Checks for numeric options with a plain message ("must be greater than 0"), where CLI11's
+/// own PositiveNumber prints the whole range of a double, 300 digits long.
+const CLI::Validator& positive();
+const CLI::Validator& non_negative();
+
 /// Adds --threads and --quiet to a subcommand.
 void add_common_options(CLI::App& app, Common& common);
 

@@ -55,7 +55,7 @@ Command add_model(CLI::App& root, Common& common) {
   app->add_option("--points", o->points, "Constraint points (.csv x,y,z[,nx,ny,nz] with outward normals, or .obj v)");
   app->add_option("--lines", o->lines, "Constraint polylines (closed section loops get in-plane normals from their shape)");
   app->add_option("--boundary", o->boundary, "Boundary constraint polylines (snapped, then the model is clipped at them)");
-  app->add_option("--cell", o->p.cell, "Voxel side of the band, model units")->required()->check(CLI::PositiveNumber);
+  app->add_option("--cell", o->p.cell, "Voxel side of the band, model units")->required()->check(positive());
   app->add_option("--offset", o->p.offset, "Off-surface constraint offset along normals, model units (negative: half a cell)")
       ->default_val(-1.0);
   app->add_option("--tolerance", o->p.snap_tolerance, "Snap tolerance d_max, model units (negative: two cells)")->default_val(-1.0);

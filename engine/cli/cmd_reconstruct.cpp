@@ -41,7 +41,7 @@ Command add_reconstruct(CLI::App& root, Common& common) {
   };
   auto o = std::make_shared<Opts>();
   app->add_option("--mesh", o->mesh, "Input mesh")->required();
-  app->add_option("--edge", o->p.edge, "Facet side l_rec, model units")->required()->check(CLI::PositiveNumber);
+  app->add_option("--edge", o->p.edge, "Facet side l_rec, model units")->required()->check(positive());
   app->add_option("--feature-angle", o->p.feature_angle_deg, "Dihedral angle (degrees) above which an edge is a crease")
       ->default_val(40.0);
   app->add_option("--features", o->features, "Extra feature lines to keep (polyline file)");

@@ -93,17 +93,17 @@ Command add_simplify(CLI::App& root, Common& common) {
   app->add_option("--report", o->report, "Write the JSON report here");
   auto* ratio = app->add_option("--ratio", o->ratio, "Output faces / input faces, in [0, 1)")
                     ->check(CLI::Range(0.0, 1.0));
-  auto* faces = app->add_option("--faces", o->faces, "Output face count to reach (or fewer)")->check(CLI::PositiveNumber);
+  auto* faces = app->add_option("--faces", o->faces, "Output face count to reach (or fewer)")->check(positive());
   ratio->excludes(faces);
   app->add_option("--max-error", o->max_error,
                   "Largest collapse error, model units (RMS distance of a new vertex to the planes of the faces it "
                   "replaces); alone, or as a second limit with --ratio or --faces")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   auto* lines = app->add_option("--lock-lines", o->lock_lines,
                                 "Polylines (.csv id,x,y,z or .obj l records) whose nearby vertices are kept exactly");
   auto* dist = app->add_option("--lock-distance", o->lock_distance,
                                "Vertices within this distance of the lock lines are kept, model units")
-                   ->check(CLI::NonNegativeNumber);
+                   ->check(non_negative());
   lines->needs(dist);
   dist->needs(lines);
   app->add_option("--feature-angle", o->p.feature_angle_deg,

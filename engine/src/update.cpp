@@ -85,7 +85,11 @@ double min_angle_of(const Mesh& mesh, const std::vector<uint32_t>& faces) {
 
 namespace {
 
-void validate_polylines(const Polylines& p) {
+// A control point this many mesh sizes from the mesh is not an edit of it: wrong units or
+// another coordinate system (and far enough out, squared distances overflow).
+constexpr double kFarFactor = 1000;
+
+void validate_polylines(const Polylines& p, const std::array<double, 3>& centre, double size) {
   const std::size_t n = p.num_points();
   if (p.y.size() != n || p.z.size() != n) throw InvalidInput("control polylines: x, y and z have different lengths");
   if (p.num_polylines() == 0 || n == 0) throw InvalidInput("control polylines: there are none");
@@ -98,6 +102,21 @@ void validate_polylines(const Polylines& p) {
       if (!std::isfinite(p.x[i]) || !std::isfinite(p.y[i]) || !std::isfinite(p.z[i]))
         throw InvalidInput("control polyline " + std::to_string(l) + ", point " + std::to_string(i - p.start[l]) +
                            ": coordinate is not a finite number");
+  const double reach = kFarFactor * std::max(size, 1e-300);
+  for (std::size_t l = 0; l + 1 < p.start.size(); ++l)
+    for (uint32_t i = p.start[l]; i < p.start[l + 1]; ++i) {
+      const double dx = p.x[i] - centre[0], dy = p.y[i] - centre[1], dz = p.z[i] - centre[2];
+      const double d = std::max({std::fabs(dx), std::fabs(dy), std::fabs(dz)});
+      if (!(d <= reach)) {
+        std::ostringstream m;
+        m.precision(12);
+        m << "control polyline " << l << ", point " << i - p.start[l] << " at (" << p.x[i] << ", " << p.y[i] << ", "
+          << p.z[i] << ") lies " << d << " from the mesh's centre (" << centre[0] << ", " << centre[1] << ", " << centre[2]
+          << "), more than " << kFarFactor << " times the mesh's size (" << size
+          << "): not an edit of this surface (another unit or coordinate system?)";
+        throw InvalidInput(m.str());
+      }
+    }
 }
 
 std::string point_text(double x, double y, double z) {
@@ -251,7 +270,7 @@ UpdateReport Model::update(const Polylines& polylines, const UpdateParams& param
   Mesh& mesh = md.mesh;
   UpdateReport rep;
   StageClock clock(rep.timings_s, params.control, "update");
-  validate_polylines(polylines);
+  validate_polylines(polylines, md.origin, md.diagonal);
   if (!params.force_in.empty() && params.force_in.size() != mesh.num_vertices())
     throw InvalidInput("update: force_in mask has " + std::to_string(params.force_in.size()) + " entries for " +
                        std::to_string(mesh.num_vertices()) + " vertices");
