@@ -111,6 +111,28 @@ TEST(Check, RealCaseronIsValid) {
   EXPECT_NEAR(r.volume, 68380.19, 0.01);
 }
 
+// One triangle repeated 300,000 times beside one that crosses it: the repeats are counted
+// (duplicates, and the pairs they make with each other and with the crossing face), not
+// enumerated pair by pair, which took more than ten minutes; the counts are exact.
+TEST(Check, TriangleRepeatedThreeHundredThousandTimes) {
+  Mesh m;
+  for (const auto& p : std::vector<std::array<double, 3>>{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0.2, 0.2, -1}, {0.2, 0.2, 1}, {5, 5, 5}})
+    m.x.push_back(p[0]), m.y.push_back(p[1]), m.z.push_back(p[2]);
+  const std::size_t n = 300000;
+  for (std::size_t i = 0; i < n; ++i) m.tri.insert(m.tri.end(), {0, 1, 2});
+  m.tri.insert(m.tri.end(), {3, 4, 5});
+  const CheckReport r = check(m);
+  EXPECT_EQ(r.duplicate_faces, n - 1);
+  EXPECT_EQ(r.self_intersecting_pairs, n * (n - 1) / 2 + n);  // among the repeats, and each with the crossing face
+  EXPECT_EQ(r.non_manifold_edges > 0, true);
+  EXPECT_FALSE(r.valid);
+  ASSERT_FALSE(r.self_intersecting_pair_list.empty());
+  for (const auto& [f, g] : r.self_intersecting_pair_list) {  // a sample of them, each a real pair
+    EXPECT_LT(f, g);
+    EXPECT_LE(g, n);
+  }
+}
+
 TEST(Check, RealBabbittDefectsAreReported) {
   const Mesh m = io::read_mesh(test::real_path("babbitt/Mpz.stl"));
   const CheckReport r = check(m);

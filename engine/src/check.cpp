@@ -5,6 +5,8 @@
 #include <tbb/parallel_sort.h>
 
 #include <algorithm>
+#include <span>
+#include <unordered_map>
 #include <cmath>
 #include <numeric>
 #include <string>
@@ -115,23 +117,8 @@ CheckReport check(const Mesh& mesh, const CheckParams& params) {
     if (degenerate[f]) degenerate_list.push_back(static_cast<uint32_t>(f));
   r.degenerate_faces = degenerate_list.size();
   r.degenerate_face_list = first_n(degenerate_list, params.max_listed);
-  {
-    std::vector<std::array<uint32_t, 4>> keys(nf);
-    parallel_blocks(nf, 16384, [&](std::size_t lo, std::size_t hi) {
-      for (std::size_t f = lo; f < hi; ++f) {
-        std::array<uint32_t, 4> k{mesh.tri[3 * f], mesh.tri[3 * f + 1], mesh.tri[3 * f + 2], static_cast<uint32_t>(f)};
-        std::sort(k.begin(), k.begin() + 3);
-        keys[f] = k;
-      }
-    });
-    tbb::parallel_sort(keys.begin(), keys.end());
-    std::vector<uint32_t> dup;
-    for (std::size_t i = 1; i < keys.size(); ++i)
-      if (std::equal(keys[i].begin(), keys[i].begin() + 3, keys[i - 1].begin())) dup.push_back(keys[i][3]);
-    std::sort(dup.begin(), dup.end());
-    r.duplicate_faces = dup.size();
-    r.duplicate_face_list = first_n(dup, params.max_listed);
-  }
+  std::vector<uint8_t> unpaired(degenerate);  // faces the self-intersection search leaves out
+  std::unordered_map<uint32_t, std::vector<uint32_t>> repeats;  // a face's first copy -> its repeats
   {
     std::vector<uint32_t> order;
     order.reserve(nv);
@@ -152,6 +139,36 @@ CheckReport check(const Mesh& mesh, const CheckParams& params) {
     r.duplicate_vertices = dup.size();
     r.duplicate_vertex_list = first_n(dup, params.max_listed);
   }
+  {
+    // The repeats of a face (on the same vertex ids) after the first are not paired in the
+    // self-intersection search either: one triangle repeated 300,000 times would otherwise
+    // enumerate 4.5e10 pairs. (Faces on distinct vertices at the same places are paired: they
+    // are the self-intersections of a soup.)
+    std::vector<std::array<uint32_t, 4>> keys(nf);
+    parallel_blocks(nf, 16384, [&](std::size_t lo, std::size_t hi) {
+      for (std::size_t f = lo; f < hi; ++f) {
+        std::array<uint32_t, 4> k{mesh.tri[3 * f], mesh.tri[3 * f + 1], mesh.tri[3 * f + 2], static_cast<uint32_t>(f)};
+        std::sort(k.begin(), k.begin() + 3);
+        keys[f] = k;
+      }
+    });
+    tbb::parallel_sort(keys.begin(), keys.end());
+    std::vector<uint32_t> dup;
+    for (std::size_t i = 1; i < keys.size(); ++i)
+      if (std::equal(keys[i].begin(), keys[i].begin() + 3, keys[i - 1].begin())) dup.push_back(keys[i][3]);
+    std::sort(dup.begin(), dup.end());
+    r.duplicate_faces = dup.size();
+    r.duplicate_face_list = first_n(dup, params.max_listed);
+    for (uint32_t f : dup) unpaired[f] = 1;
+    for (std::size_t i = 0, j = 0; i < keys.size(); i = j) {
+      for (j = i + 1; j < keys.size() && std::equal(keys[j].begin(), keys[j].begin() + 3, keys[i].begin()); ++j) {
+      }
+      if (j - i > 1 && !degenerate[keys[i][3]]) {
+        auto& rep = repeats[keys[i][3]];
+        for (std::size_t k = i + 1; k < j; ++k) rep.push_back(keys[k][3]);
+      }
+    }
+  }
   clock.stage("faces_and_vertices", 0.45);
 
   // Measures.
@@ -166,13 +183,45 @@ CheckReport check(const Mesh& mesh, const CheckParams& params) {
   r.orientable = orient.conflicts == 0;
   clock.stage("measures", 0.5);
 
-  // Self-intersections (degenerate faces are reported as such and not paired).
+  // Self-intersections (degenerate faces and the repeats of a face are reported as such and
+  // not paired).
   if (params.self_intersections) {
     SelfIntersectionOptions so;
-    so.skip_face = degenerate;
+    so.skip_face = unpaired;
     const auto pairs = self_intersections(mv, so);
-    r.self_intersecting_pairs = pairs.size();
-    r.self_intersecting_pair_list = first_n(pairs, params.max_listed);
+    // The repeats of a face meet what it meets and each other: counted, not enumerated (the
+    // list gets a sample of them).
+    auto copies = [&](uint32_t f) -> std::span<const uint32_t> {
+      const auto it = repeats.find(f);
+      return it == repeats.end() ? std::span<const uint32_t>{} : std::span<const uint32_t>(it->second);
+    };
+    std::size_t count = 0;
+    std::vector<std::pair<uint32_t, uint32_t>> listed;
+    const std::size_t cap = params.max_listed;
+    auto list = [&](uint32_t a, uint32_t b) {
+      if (listed.size() < cap) listed.emplace_back(std::min(a, b), std::max(a, b));
+    };
+    for (const auto& [f, g] : pairs) {
+      const std::size_t mf = 1 + copies(f).size(), mg = 1 + copies(g).size();
+      count += mf * mg;
+      list(f, g);
+      for (uint32_t x : copies(f)) list(x, g);
+      for (uint32_t y : copies(g)) list(f, y);
+    }
+    for (const auto& [f, rep] : repeats) {
+      const std::size_t m = 1 + rep.size();
+      count += m * (m - 1) / 2;
+    }
+    {
+      std::vector<uint32_t> firsts;
+      for (const auto& [f, rep] : repeats) firsts.push_back(f);
+      std::sort(firsts.begin(), firsts.end());
+      for (uint32_t f : firsts)
+        for (uint32_t x : repeats.at(f)) list(f, x);
+    }
+    std::sort(listed.begin(), listed.end());
+    r.self_intersecting_pairs = count;
+    r.self_intersecting_pair_list = listed;
     r.self_intersections_checked = true;
     clock.stage("self_intersections", 1.0);
   }

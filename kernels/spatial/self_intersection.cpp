@@ -161,7 +161,16 @@ bool share_certified(const Corners& a, const Corners& b) noexcept {
 std::vector<std::pair<uint32_t, uint32_t>> self_intersections(const MeshView& mesh,
                                                               const SelfIntersectionOptions& options) {
   if (mesh.num_faces() < 2) return {};
-  const FaceBoxTree tree(mesh);
+  // Skipped faces stay out of the tree (not only out of the tests): a soup of one triangle
+  // repeated 300,000 times, its repeats skipped, would still pair every leaf with every leaf.
+  std::vector<uint32_t> kept;
+  if (!options.skip_face.empty()) {
+    for (std::size_t f = 0; f < mesh.num_faces(); ++f)
+      if (!options.skip_face[f]) kept.push_back(static_cast<uint32_t>(f));
+    if (kept.size() < 2) return {};
+    if (kept.size() == mesh.num_faces()) kept.clear();  // all of them: the plain tree
+  }
+  const FaceBoxTree tree(mesh, kept);
   const std::vector<uint8_t> certified = certified_fans(mesh, options.vertex_corners);
   const PairTest test{mesh, options.skip_face};
   std::vector<Corners, HugePageNoInitAllocator<Corners>> corners(tree.size());  // written whole next

@@ -6,6 +6,8 @@
 // per-item results (deterministic whatever the thread count).
 #include "kernels/topology/corner_table.hpp"
 
+#include <unordered_map>
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_scan.h>
@@ -63,7 +65,13 @@ VertexCorners build_vertex_corners(std::span<const uint32_t> tri, std::size_t nu
       if (vc.offset[v] == vc.offset[v + 1]) continue;  // no corners (also: no pointer arithmetic on an empty buffer)
       auto* b = vc.corners.data() + vc.offset[v];
       auto* e = vc.corners.data() + vc.offset[v + 1];
-      // Insertion sort: rows are tiny and usually almost sorted already.
+      // Insertion sort: rows are tiny and usually almost sorted already. A long row (a vertex of
+      // very high valence, filled by several threads in turn) is sorted properly: insertion
+      // sort is quadratic on it (300,000 repeats of one triangle took 7 s at 2 threads).
+      if (e - b > 64) {
+        std::sort(b, e);
+        continue;
+      }
       for (auto* i = b + 1; i < e; ++i) {
         const uint32_t key = *i;
         auto* j = i;
@@ -90,6 +98,40 @@ CornerTable build_corner_table(std::span<const uint32_t> tri, const VertexCorner
   ct.edge_status.assign(nc, EdgeStatus::border);
   ct.vcorner.assign(nv, kNoCorner);
 
+  // Vertices of very high valence (a triangle repeated 300,000 times, a fan of a whole
+  // model): their corners sorted by the half-edge's far vertex, so counting the copies of one
+  // half-edge there is a binary search; scanning every corner of such a vertex for every one
+  // of its corners would be quadratic in the valence.
+  constexpr uint32_t kBigValence = 64;
+  std::unordered_map<uint32_t, std::vector<std::pair<uint32_t, uint32_t>>> big;  // v -> (w, corner), sorted
+  for (std::size_t v = 0; v < nv; ++v)
+    if (vc.offset[v + 1] - vc.offset[v] > kBigValence) {
+      auto& list = big[static_cast<uint32_t>(v)];
+      for (uint32_t k = vc.offset[v]; k < vc.offset[v + 1]; ++k)
+        list.emplace_back(tri[next_corner(vc.corners[k])], vc.corners[k]);
+      std::sort(list.begin(), list.end());
+    }
+  // The half-edges a -> b among the corners of a: how many, and one of them other than `not_c`.
+  auto half_edges = [&](uint32_t a, uint32_t b, uint32_t not_c, uint32_t& count, uint32_t& one) {
+    count = 0, one = kNoCorner;
+    if (vc.offset[a + 1] - vc.offset[a] > kBigValence) {
+      const auto& list = big.at(a);
+      const auto lo = std::lower_bound(list.begin(), list.end(), std::make_pair(b, uint32_t{0}));
+      const auto hi = std::upper_bound(lo, list.end(), std::make_pair(b, kNoCorner));
+      count = static_cast<uint32_t>(hi - lo);
+      for (auto it = lo; it != hi && it - lo < 2; ++it)
+        if (it->second != not_c) one = it->second;  // (which one matters only when there are one or two)
+      return;
+    }
+    for (uint32_t k = vc.offset[a]; k < vc.offset[a + 1]; ++k) {
+      const uint32_t c2 = vc.corners[k];
+      if (tri[next_corner(c2)] == b) {
+        ++count;
+        if (c2 != not_c) one = c2;
+      }
+    }
+  };
+
   // Pair edges. Corner c at v owns the half-edge v -> w (w = tri[next(c)]), which is the edge
   // opposite prev(c). Each corner writes only opp/edge_status of its own prev(c).
   parallel_blocks(nc, kGrain, [&](std::size_t lo, std::size_t hi) {
@@ -102,24 +144,11 @@ CornerTable build_corner_table(std::span<const uint32_t> tri, const VertexCorner
         ct.edge_status[e] = EdgeStatus::degenerate;
         continue;
       }
-      // Same-direction copies of v -> w (c itself included) among the corners of v.
-      uint32_t same = 0, same_other = kNoCorner;
-      for (uint32_t k = vc.offset[v]; k < vc.offset[v + 1]; ++k) {
-        const uint32_t c2 = vc.corners[k];
-        if (tri[next_corner(c2)] == w) {
-          ++same;
-          if (c2 != c) same_other = c2;
-        }
-      }
-      // Opposite-direction half-edges w -> v among the corners of w.
-      uint32_t opposite = 0, twin = kNoCorner;
-      for (uint32_t k = vc.offset[w]; k < vc.offset[w + 1]; ++k) {
-        const uint32_t c2 = vc.corners[k];
-        if (tri[next_corner(c2)] == v) {
-          ++opposite;
-          twin = c2;
-        }
-      }
+      // Same-direction copies of v -> w (c itself included) among the corners of v, and the
+      // opposite-direction half-edges w -> v among the corners of w.
+      uint32_t same = 0, same_other = kNoCorner, opposite = 0, twin = kNoCorner;
+      half_edges(v, w, c, same, same_other);
+      half_edges(w, v, kNoCorner, opposite, twin);
       if (same == 1 && opposite == 1) {
         ct.opp[e] = prev_corner(twin);
         ct.edge_status[e] = EdgeStatus::manifold;
