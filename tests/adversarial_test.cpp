@@ -129,6 +129,26 @@ TEST(AdversarialUpdate, LineAtAnAbsurdDistanceIsRefused) {
   EXPECT_LT(s.err.size(), 200u) << s.err;
 }
 
+// 200,000 points within a metre (the fuzzer's old finding: 108 s, then out of memory): the
+// crossing search counts its candidate pairs first and refuses the tangle as bad input.
+TEST(AdversarialUpdate, TangleOfTwoHundredThousandPointsIsRefused) {
+  Polylines tangle;
+  tangle.begin_polyline(false);
+  uint64_t state = 12345;
+  auto next = [&] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(state >> 11) / 9007199254740992.0 - 0.5;
+  };
+  const GenerateParams& g = kBody;
+  for (int i = 0; i < 200000; ++i) tangle.add_point(g.centre_x + next(), g.centre_y + next(), g.centre_z + 15 + next());
+  try {
+    (void)update(lens(), tangle);
+    ADD_FAILURE() << "a tangle was accepted";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("tangle"), std::string::npos) << e.what();
+  }
+}
+
 TEST(AdversarialUpdate, SelfCrossingDoublingBackRepeatedAndCollinear) {
   // A figure of eight crossing itself.
   Polylines eight;

@@ -107,7 +107,13 @@ SnapResult snap(const Mesh& mesh, const SnapInput& in, const SnapParams& params)
     pp.simplify_tolerance = 0;
     pp.sample_interval = 0;
     pp.crossing_tolerance = 0.02 * edge;
-    cl = preprocess_polylines(view(all), pp).lines;
+    try {
+      cl = preprocess_polylines(view(all), pp).lines;
+    } catch (const TooManyCrossings& e) {
+      throw InvalidInput("snap: " + std::to_string(e.segments) +
+                         " line segments lie so close together that finding their crossings would test more than " +
+                         std::to_string(e.candidate_pairs) + " pairs: a tangle, not an interpretation line");
+    }
   }
   for (std::size_t i = 0; i < np; ++i) {
     cl.x.push_back(in.points.x[i]), cl.y.push_back(in.points.y[i]), cl.z.push_back(in.points.z[i]);
@@ -257,7 +263,15 @@ Mesh clip(const Mesh& mesh, const Polylines& boundaries, const ClipParams& param
       const std::vector<uint32_t> st{0, e - s};
       const std::vector<uint8_t> cl{boundaries.closed[l]};
       const PolylinesView v{one.x, one.y, one.z, st, cl};
-      for (const Crossing& c : find_crossings(v, 0.0))
+      std::vector<Crossing> found;
+      try {
+        found = find_crossings(v, 0.0);
+      } catch (const TooManyCrossings& tangle) {
+        throw InvalidInput(who + ": its " + std::to_string(tangle.segments) + " segments lie so close together that " +
+                           "finding where it crosses itself would test more than " + std::to_string(tangle.candidate_pairs) +
+                           " pairs");
+      }
+      for (const Crossing& c : found)
         if (c.a == c.b) throw InvalidInput(who + ": crosses itself near (" + std::to_string(c.x) + ", " + std::to_string(c.y) + ", " + std::to_string(c.z) + ")");
     }
     std::vector<uint32_t> verts;

@@ -298,7 +298,18 @@ UpdateReport Model::update(const Polylines& polylines, const UpdateParams& param
   pp.corner_angle_deg = params.corner_angle_deg;
   pp.crossing_tolerance = params.crossing_tolerance >= 0 ? params.crossing_tolerance : 0.02 * md.mean_edge;
   rep.sample_interval = pp.sample_interval;
-  const PreprocessResult pre = preprocess_polylines(view(polylines), pp);
+  const PreprocessResult pre = [&] {
+    try {
+      return preprocess_polylines(view(polylines), pp);
+    } catch (const TooManyCrossings& e) {
+      std::ostringstream m;
+      m << "control polylines: " << e.segments << " segments lie so close together (within the crossing tolerance, "
+        << pp.crossing_tolerance << ", of each other in small regions) that finding their crossings would test more than "
+        << e.candidate_pairs << " pairs: a tangle, not an interpretation line (thin the line out, or pass a smaller "
+                                "--crossing-tolerance)";
+      throw InvalidInput(m.str());
+    }
+  }();
   const ControlPolylines& cl = pre.lines;
   rep.input_polylines = pre.report.input_polylines;
   rep.duplicate_polylines_removed = pre.report.duplicate_polylines_removed;

@@ -344,6 +344,18 @@ std::vector<uint64_t> candidate_pairs(const Topology& topo, const Grid& grid) {
     if (i == 0 || entry_bucket(entries[i]) != entry_bucket(entries[i - 1])) run_start.push_back(static_cast<uint32_t>(i));
   run_start.push_back(static_cast<uint32_t>(entries.size()));
   const std::size_t nruns = run_start.size() - 1;
+  {
+    // The pairs the buckets would give, counted before any is made: a tangle of hundreds of
+    // thousands of segments within the tolerance of each other in one small region would need
+    // them all (time and memory quadratic in the segments).
+    std::size_t total = 0;
+    const std::size_t budget = 128 * ns + 16000000;
+    for (std::size_t r = 0; r < nruns; ++r) {
+      const std::size_t k = run_start[r + 1] - run_start[r];
+      total += k * (k - 1) / 2;
+      if (total > budget) throw TooManyCrossings(ns, total);
+    }
+  }
   constexpr std::size_t kRunBlock = 1024;
   std::vector<std::vector<uint64_t>> pair_parts((nruns + kRunBlock - 1) / kRunBlock);
   fixed_blocks(nruns, kRunBlock, [&](std::size_t lo, std::size_t hi, std::size_t blk) {

@@ -36,12 +36,22 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <stdexcept>
 #include <vector>
 
 #include "kernels/core/mesh_view.hpp"
 #include "kernels/polyline/control_polylines.hpp"
 
 namespace lode::kernels {
+
+/// Thrown by find_crossings when the segments are so tangled (hundreds of thousands of points
+/// within the tolerance of each other) that the candidate pairs would exceed a budget of
+/// 128 per segment plus 16 million: the search would be quadratic in time and memory.
+struct TooManyCrossings : std::runtime_error {
+  std::size_t segments = 0, candidate_pairs = 0;
+  TooManyCrossings(std::size_t segs, std::size_t pairs)
+      : std::runtime_error("too many crossing candidates"), segments(segs), candidate_pairs(pairs) {}
+};
 
 struct Crossing {
   uint32_t a = 0, b = 0;          ///< polylines, a <= b (a == b: the polyline touches itself)

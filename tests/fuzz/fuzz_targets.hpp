@@ -252,7 +252,12 @@ inline void run_preprocess(std::string_view b) {
   if (!std::isfinite(params.sample_interval)) params.sample_interval = 0;
 
   const kernels::PolylinesView view{lines.x, lines.y, lines.z, lines.start, lines.closed};
-  const kernels::PreprocessResult r = kernels::preprocess_polylines(view, params);
+  kernels::PreprocessResult r;
+  try {
+    r = kernels::preprocess_polylines(view, params);
+  } catch (const kernels::TooManyCrossings&) {
+    return;  // a tangle refused (the engine turns it into bad input): the promised refusal
+  }
   const kernels::ControlPolylines& out = r.lines;
   const std::size_t n = out.num_points();
   expect(out.y.size() == n && out.z.size() == n, "preprocess: x, y, z sizes differ");
