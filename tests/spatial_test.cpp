@@ -2,6 +2,8 @@
 // classification, determinism, and the exact self-intersection search.
 #include <gtest/gtest.h>
 
+#include <atomic>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -249,6 +251,26 @@ TEST(SelfIntersection, FindsCrossingBoxesAndFolds) {
   for (std::size_t i = 0; i < d.num_vertices(); ++i) c.add_vertex(d.x[i], d.y[i], d.z[i]);
   for (uint32_t t : d.tri) c.tri.push_back(t + off2);
   EXPECT_FALSE(self_intersections(view(c)).empty());
+}
+
+// Skipped faces are out of the search (a triangle repeated many times, its repeats skipped,
+// gives no pairs); a raised cancel flag stops the search before any block.
+TEST(SelfIntersection, SkipsFacesAndStopsWhenCancelled) {
+  Mesh a = test::make_box(0, 0, 0, 1, 1, 1);
+  const Mesh b = test::make_box(0.5, 0.5, 0.5, 1.5, 1.5, 1.5);
+  const auto off = static_cast<uint32_t>(a.num_vertices());
+  for (std::size_t i = 0; i < b.num_vertices(); ++i) a.add_vertex(b.x[i], b.y[i], b.z[i]);
+  for (uint32_t t : b.tri) a.tri.push_back(t + off);
+  ASSERT_FALSE(self_intersections(view(a)).empty());
+  std::vector<uint8_t> skip(a.num_faces(), 0);
+  for (std::size_t f = 12; f < skip.size(); ++f) skip[f] = 1;  // the second box out
+  SelfIntersectionOptions so;
+  so.skip_face = skip;
+  EXPECT_TRUE(self_intersections(view(a), so).empty());
+  std::atomic<bool> stop{true};
+  SelfIntersectionOptions sc;
+  sc.cancel = &stop;
+  EXPECT_TRUE(self_intersections(view(a), sc).empty());
 }
 
 // Every improper pair by brute force: all face pairs whose double boxes overlap, decided exactly.

@@ -188,6 +188,7 @@ CheckReport check(const Mesh& mesh, const CheckParams& params) {
   if (params.self_intersections) {
     SelfIntersectionOptions so;
     so.skip_face = unpaired;
+    so.cancel = params.control.cancel;  // a long search stops when asked, not at its end
     const auto pairs = self_intersections(mv, so);
     // The repeats of a face meet what it meets and each other: counted, not enumerated (the
     // list gets a sample of them).

@@ -203,6 +203,7 @@ std::vector<std::pair<uint32_t, uint32_t>> self_intersections(const MeshView& me
   std::vector<std::vector<std::pair<uint32_t, uint32_t>>> found(nblocks);
   parallel_blocks(nblocks, 1, [&](std::size_t b0, std::size_t b1) {
     for (std::size_t b = b0; b < b1; ++b) {
+      if (options.cancel && options.cancel->load(std::memory_order_relaxed)) return;
       auto& out = found[b];
       for (std::size_t l = b * kBlock; l < std::min(n, (b + 1) * kBlock) && out.size() < options.max_pairs; ++l) {
         const std::size_t p0 = l * FaceBoxTree::kLeafFaces, p1 = tree.leaf_end(l);

@@ -5,6 +5,7 @@
 // certifies (kernels/spatial/fan_certificate.hpp).
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <limits>
 #include <span>
@@ -24,6 +25,9 @@ struct SelfIntersectionOptions {
   /// The mesh's vertex-to-corner incidence, when the caller has it (else built here, ~30 ms at
   /// 1M faces); it must describe the mesh's current faces.
   const VertexCorners* vertex_corners = nullptr;
+  /// Raised by the caller to stop the search early (checked between blocks of leaves); the
+  /// pairs found so far are returned and the caller, who raised it, knows they are incomplete.
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 /// Every pair of faces (f, g), f < g, that intersect improperly, sorted.
