@@ -227,12 +227,18 @@ TEST(SelfIntersection, CleanOrebodyHasNone) {
   EXPECT_TRUE(self_intersections(view(m)).empty());
 }
 
-TEST(SelfIntersection, FindsCrossingBoxesAndFolds) {
+// Two unit boxes overlapping by half a side: faces 0-11 the first, 12-23 the second.
+static Mesh two_overlapping_boxes() {
   Mesh a = test::make_box(0, 0, 0, 1, 1, 1);
   const Mesh b = test::make_box(0.5, 0.5, 0.5, 1.5, 1.5, 1.5);
   const auto off = static_cast<uint32_t>(a.num_vertices());
   for (std::size_t i = 0; i < b.num_vertices(); ++i) a.add_vertex(b.x[i], b.y[i], b.z[i]);
   for (uint32_t t : b.tri) a.tri.push_back(t + off);
+  return a;
+}
+
+TEST(SelfIntersection, FindsCrossingBoxesAndFolds) {
+  const Mesh a = two_overlapping_boxes();
   const auto pairs = self_intersections(view(a));
   EXPECT_FALSE(pairs.empty());
   for (const auto& [f, g] : pairs) {
@@ -256,11 +262,7 @@ TEST(SelfIntersection, FindsCrossingBoxesAndFolds) {
 // Skipped faces are out of the search (a triangle repeated many times, its repeats skipped,
 // gives no pairs); a raised cancel flag stops the search before any block.
 TEST(SelfIntersection, SkipsFacesAndStopsWhenCancelled) {
-  Mesh a = test::make_box(0, 0, 0, 1, 1, 1);
-  const Mesh b = test::make_box(0.5, 0.5, 0.5, 1.5, 1.5, 1.5);
-  const auto off = static_cast<uint32_t>(a.num_vertices());
-  for (std::size_t i = 0; i < b.num_vertices(); ++i) a.add_vertex(b.x[i], b.y[i], b.z[i]);
-  for (uint32_t t : b.tri) a.tri.push_back(t + off);
+  const Mesh a = two_overlapping_boxes();
   ASSERT_FALSE(self_intersections(view(a)).empty());
   std::vector<uint8_t> skip(a.num_faces(), 0);
   for (std::size_t f = 12; f < skip.size(); ++f) skip[f] = 1;  // the second box out

@@ -97,14 +97,12 @@ void validate_polylines(const Polylines& p, const std::array<double, 3>& centre,
     throw InvalidInput("control polylines: start offsets do not match the points");
   for (std::size_t i = 0; i + 1 < p.start.size(); ++i)
     if (p.start[i] > p.start[i + 1]) throw InvalidInput("control polylines: start offsets decrease at polyline " + std::to_string(i));
-  for (std::size_t l = 0; l + 1 < p.start.size(); ++l)
-    for (uint32_t i = p.start[l]; i < p.start[l + 1]; ++i)
-      if (!std::isfinite(p.x[i]) || !std::isfinite(p.y[i]) || !std::isfinite(p.z[i]))
-        throw InvalidInput("control polyline " + std::to_string(l) + ", point " + std::to_string(i - p.start[l]) +
-                           ": coordinate is not a finite number");
   const double reach = kFarFactor * std::max(size, 1e-300);
   for (std::size_t l = 0; l + 1 < p.start.size(); ++l)
     for (uint32_t i = p.start[l]; i < p.start[l + 1]; ++i) {
+      if (!std::isfinite(p.x[i]) || !std::isfinite(p.y[i]) || !std::isfinite(p.z[i]))
+        throw InvalidInput("control polyline " + std::to_string(l) + ", point " + std::to_string(i - p.start[l]) +
+                           ": coordinate is not a finite number");
       const double dx = p.x[i] - centre[0], dy = p.y[i] - centre[1], dz = p.z[i] - centre[2];
       const double d = std::max({std::fabs(dx), std::fabs(dy), std::fabs(dz)});
       if (!(d <= reach)) {
@@ -542,16 +540,21 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
       focus = er.chain;
       for (uint32_t v = static_cast<uint32_t>(journal.vertices); v < mesh.num_vertices(); ++v) focus.push_back(v);
     }
-    if (params.remesh) {
-      rmp.target_edge = remesh_target(cl, md.mean_edge);
-      rmp.max_edge = std::max(rmp.target_edge, md.mean_edge);
-      const LocalRemeshStats rs = remesh_region(em, roi, er.chain, er.chain_edges, focus, rmp);
+    // One remesh pass around `at`: its work reported, the new vertices in the ROI and its faces
+    // listed again.
+    auto remesh_pass = [&](std::span<const uint32_t> at, const LocalRemeshParams& p) {
+      const LocalRemeshStats rs = remesh_region(em, roi, er.chain, er.chain_edges, at, p);
       rep.remesh_splits += rs.splits;
       rep.remesh_flips += rs.flips;
       rep.remesh_moves += rs.moves;
       md.target.ensure(mesh.num_vertices());
       rep.roi_vertices = roi.size();
       roi_faces = faces_around(roi);
+    };
+    if (params.remesh) {
+      rmp.target_edge = remesh_target(cl, md.mean_edge);
+      rmp.max_edge = std::max(rmp.target_edge, md.mean_edge);
+      remesh_pass(focus, rmp);
     }
     const std::size_t journal_positions_pre = journal.position.size();
     clock.stage("remesh", 0.5);
@@ -620,19 +623,10 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
         return s == IndexScratch::kNone ? std::array<double, 3>{mesh.x[v], mesh.y[v], mesh.z[v]}
                                         : std::array<double, 3>{before_deform[3 * s], before_deform[3 * s + 1], before_deform[3 * s + 2]};
       };
-      // The cosine of a triangle's smallest angle (its largest cosine): no trigonometry over
-      // the ROI's faces. 20 degrees: 0.9397; a degree worse near there: 0.005 more.
+      // By the cosine of each face's smallest angle (no trigonometry over the ROI's faces). 20
+      // degrees: 0.9397; a degree worse near there: 0.005 more.
       auto max_cos = [](const std::array<double, 3>& a, const std::array<double, 3>& b, const std::array<double, 3>& c) {
-        double best = -1;
-        const std::array<double, 3>* p[3] = {&a, &b, &c};
-        for (int k = 0; k < 3; ++k) {
-          const auto &o = *p[k], &e1 = *p[(k + 1) % 3], &e2 = *p[(k + 2) % 3];
-          const double ax = e1[0] - o[0], ay = e1[1] - o[1], az = e1[2] - o[2], bx = e2[0] - o[0], by = e2[1] - o[1], bz = e2[2] - o[2];
-          const double l = std::sqrt((ax * ax + ay * ay + az * az) * (bx * bx + by * by + bz * bz));
-          if (!(l > 0)) return 1.0;
-          best = std::max(best, (ax * bx + ay * by + az * bz) / l);
-        }
-        return best;
+        return triangle_max_cos(a.data(), b.data(), c.data());
       };
       constexpr double kCos20 = 0.9396926207859084;
       for (uint32_t f : roi_faces) {
@@ -649,13 +643,7 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
     if (params.remesh && !stretched.empty()) {
       LocalRemeshParams post = rmp;
       post.focus_only = true;
-      const LocalRemeshStats rs = remesh_region(em, roi, er.chain, er.chain_edges, stretched, post);
-      rep.remesh_splits += rs.splits;
-      rep.remesh_flips += rs.flips;
-      rep.remesh_moves += rs.moves;
-      md.target.ensure(mesh.num_vertices());
-      rep.roi_vertices = roi.size();
-      roi_faces = faces_around(roi);
+      remesh_pass(stretched, post);
     }
     rep.roi_min_angle_after_deg = min_angle_of(mesh, roi_faces);
     std::vector<uint32_t> roi_sorted(roi);

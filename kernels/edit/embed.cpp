@@ -1273,8 +1273,8 @@ class Embedder {
         const uint32_t x = cdt.add_point(pts_[q].p, q);
         local[q] = x;
         // A point a rounding away from the face's border or from another point (an exact tie in
-        // the plane of projection): moved a hair toward the face's centre and tried again (its
-        // vertex goes to its target anyway).
+        // the plane of projection; y 0.20 +25 of the Babbitt sweep has one): moved a hair toward
+        // the face's centre and tried again (its vertex goes to its target anyway).
         bool placed = cdt.insert_interior(x);
         const P3 centre = mul(add(add(P0, P1), P2), 1.0 / 3.0);
         for (int attempt = 0; !placed && attempt < 8; ++attempt) {

@@ -530,6 +530,10 @@ class Remesher {
 
 }  // namespace
 
+double triangle_max_cos(const double* a, const double* b, const double* c) {
+  return max_cos({a[0], a[1], a[2]}, {b[0], b[1], b[2]}, {c[0], c[1], c[2]});
+}
+
 double triangle_min_angle_deg(const double* a, const double* b, const double* c) {
   return min_angle({a[0], a[1], a[2]}, {b[0], b[1], b[2]}, {c[0], c[1], c[2]}) * 180 / std::numbers::pi;
 }

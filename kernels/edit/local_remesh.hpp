@@ -66,6 +66,10 @@ LocalRemeshStats remesh_region(EditMesh& m, std::vector<uint32_t>& region, std::
                                std::span<const uint64_t> locked_edges, std::span<const uint32_t> focus,
                                const LocalRemeshParams& params);
 
+/// The cosine of the smallest angle of the triangle (a, b, c) (its largest cosine; 1 for a
+/// degenerate one): comparing these compares smallest angles without trigonometry.
+double triangle_max_cos(const double* a, const double* b, const double* c);
+
 /// The smallest angle (degrees) of the triangle (a, b, c); 0 for a degenerate one.
 double triangle_min_angle_deg(const double* a, const double* b, const double* c);
 

@@ -219,6 +219,17 @@ void remove_offset_loops(std::vector<Vec3d>& p, bool closed, const Vec3d& e1, co
 
 namespace {
 
+// Polylines [0, first) of l, copied: the lines before the ones a pass rewrites.
+SectionLines head_of(const SectionLines& l, std::size_t first) {
+  SectionLines out;
+  out.x.assign(l.x.begin(), l.x.begin() + l.start[first]);
+  out.y.assign(l.y.begin(), l.y.begin() + l.start[first]);
+  out.z.assign(l.z.begin(), l.z.begin() + l.start[first]);
+  out.start.assign(l.start.begin(), l.start.begin() + static_cast<std::ptrdiff_t>(first) + 1);
+  out.closed.assign(l.closed.begin(), l.closed.begin() + static_cast<std::ptrdiff_t>(first));
+  return out;
+}
+
 // One line pushed within its plane (normal n) by d along its outward normal. Each segment is
 // moved along its own normal and consecutive moved segments are joined where their lines cross
 // (a mitre) or, at a sharp corner turning away from the push, by a bevel (each segment's end
@@ -303,12 +314,7 @@ std::size_t offset_section_lines(SectionLines& l, std::size_t first, const Plane
   // An in-plane frame for the loop cleanup.
   const Vec3d helper = std::fabs(n.x) < 0.9 ? Vec3d{1, 0, 0} : Vec3d{0, 1, 0};
   const Vec3d e1 = unit(cross(n, helper)), e2 = cross(n, e1);
-  SectionLines out;
-  out.x.assign(l.x.begin(), l.x.begin() + l.start[first]);
-  out.y.assign(l.y.begin(), l.y.begin() + l.start[first]);
-  out.z.assign(l.z.begin(), l.z.begin() + l.start[first]);
-  out.start.assign(l.start.begin(), l.start.begin() + static_cast<std::ptrdiff_t>(first) + 1);
-  out.closed.assign(l.closed.begin(), l.closed.begin() + static_cast<std::ptrdiff_t>(first));
+  SectionLines out = head_of(l, first);
   for (std::size_t q = first; q < l.num_polylines(); ++q) {
     const std::size_t b = l.start[q], e = l.start[q + 1], k = e - b;
     const bool closed = l.closed[q] != 0;
@@ -332,12 +338,7 @@ std::size_t offset_section_lines(SectionLines& l, std::size_t first, const Plane
 
 void resample_section_lines(SectionLines& l, std::size_t first, double step) {
   if (!(step > 0)) return;
-  SectionLines out;
-  out.x.assign(l.x.begin(), l.x.begin() + l.start[first]);
-  out.y.assign(l.y.begin(), l.y.begin() + l.start[first]);
-  out.z.assign(l.z.begin(), l.z.begin() + l.start[first]);
-  out.start.assign(l.start.begin(), l.start.begin() + static_cast<std::ptrdiff_t>(first) + 1);
-  out.closed.assign(l.closed.begin(), l.closed.begin() + static_cast<std::ptrdiff_t>(first));
+  SectionLines out = head_of(l, first);
   for (std::size_t q = first; q < l.num_polylines(); ++q) {
     const std::size_t b = l.start[q], e = l.start[q + 1], k = e - b;
     const bool closed = l.closed[q] != 0;
