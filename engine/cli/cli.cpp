@@ -87,12 +87,6 @@ void check_outputs(const std::vector<std::filesystem::path>& outputs, const std:
   }
 }
 
-Json timings_json(const Timings& t) {
-  Json j = Json::object();
-  for (const auto& [name, s] : t) j[name] = s;
-  return j;
-}
-
 void say(const Common& common, const std::string& line) {
   if (!common.quiet) std::cerr << line << '\n';
 }

@@ -11,19 +11,12 @@
 #include <string>
 #include <vector>
 
+#include "engine/src/report_json.hpp"
 #include "lode/control.hpp"
 #include "lode/view.hpp"
 
 #include <mutex>
 #include <string_view>
-
-namespace lode {
-struct CheckReport;
-struct UpdateReport;
-struct SnapReport;
-struct RepairReport;
-struct SimplifyReport;
-}  // namespace lode
 
 namespace lode::cli {
 
@@ -65,9 +58,6 @@ void write_report(const std::filesystem::path& path, const Json& report);
 
 /// Throws InvalidInput unless every output differs from every input (and from each other).
 void check_outputs(const std::vector<std::filesystem::path>& outputs, const std::vector<std::filesystem::path>& inputs);
-
-/// Timings as a JSON object in stage order.
-Json timings_json(const Timings& t);
 
 /// Prints a line to stderr unless quiet.
 void say(const Common& common, const std::string& line);
@@ -120,11 +110,17 @@ class ProgressBar {
   std::string label_;
 };
 
-// The report builders of the commands (engine/cli/cmd_*.cpp), shared with `lode batch`.
-Json check_report_json(const CheckReport& r);
-Json update_report_json(const UpdateReport& r);
-Json snap_report_json(const SnapReport& r);
-Json repair_report_json(const RepairReport& r);
-Json simplify_report_json(const SimplifyReport& r, const CheckReport& out);
+// The report builders (engine/src/report_json.cpp, shared with the library's callers), under
+// the names the commands and `lode batch` use.
+using reports::check_report_json;
+using reports::model_report_json;
+using reports::reconstruct_report_json;
+using reports::repair_report_json;
+using reports::section_report_json;
+using reports::simplify_has_defects;
+using reports::simplify_report_json;
+using reports::snap_report_json;
+using reports::timings_json;
+using reports::update_report_json;
 
 }  // namespace lode::cli

@@ -7,54 +7,6 @@
 #include "lode/io.hpp"
 
 namespace lode::cli {
-namespace {
-
-Json edge_list(const std::vector<std::pair<uint32_t, uint32_t>>& e) {
-  Json j = Json::array();
-  for (const auto& [a, b] : e) j.push_back({a, b});
-  return j;
-}
-
-}  // namespace
-
-Json check_report_json(const CheckReport& r) {
-  Json j;
-  j["vertices"] = r.vertices;
-  j["faces"] = r.faces;
-  j["valid"] = r.valid;
-  j["closed"] = r.closed;
-  j["manifold"] = r.manifold;
-  j["oriented"] = r.oriented;
-  j["orientable"] = r.orientable;
-  j["outward"] = r.outward;
-  j["faces_to_flip"] = r.faces_to_flip;
-  j["components"] = r.components;
-  j["boundary_loops"] = r.boundary_loops;
-  j["border_edges"] = r.border_edges;
-  j["non_manifold_edges"] = r.non_manifold_edges;
-  j["non_manifold_vertices"] = r.non_manifold_vertices;
-  j["flipped_edges"] = r.flipped_edges;
-  j["degenerate_faces"] = r.degenerate_faces;
-  j["duplicate_faces"] = r.duplicate_faces;
-  j["duplicate_vertices"] = r.duplicate_vertices;
-  j["unreferenced_vertices"] = r.unreferenced_vertices;
-  j["self_intersections_checked"] = r.self_intersections_checked;
-  j["self_intersecting_pairs"] = r.self_intersecting_pairs;
-  j["volume"] = r.volume;
-  j["signed_volume"] = r.signed_volume;
-  j["area"] = r.area;
-  j["bbox"] = {{"min", r.bbox_min}, {"max", r.bbox_max}};
-  j["where"] = {{"border_edges", edge_list(r.border_edge_list)},
-                {"non_manifold_edges", edge_list(r.non_manifold_edge_list)},
-                {"flipped_edges", edge_list(r.flipped_edge_list)},
-                {"non_manifold_vertices", r.non_manifold_vertex_list},
-                {"degenerate_faces", r.degenerate_face_list},
-                {"duplicate_faces", r.duplicate_face_list},
-                {"duplicate_vertices", r.duplicate_vertex_list},
-                {"self_intersecting_pairs", edge_list(r.self_intersecting_pair_list)}};
-  j["timings_s"] = timings_json(r.timings_s);
-  return j;
-}
 
 std::string check_summary(const CheckReport& r) {
   std::ostringstream s;

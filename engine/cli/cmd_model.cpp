@@ -9,40 +9,6 @@
 
 namespace lode::cli {
 
-Json model_report_json(const ImplicitModelReport& r) {
-  Json j;
-  j["input"] = {{"points", r.points},
-                {"points_with_normals", r.points_with_normals},
-                {"lines", r.lines},
-                {"duplicate_lines_removed", r.duplicate_lines},
-                {"repeated_points_removed", r.repeated_points_removed},
-                {"loops", r.loops},
-                {"hole_loops", r.hole_loops},
-                {"open_lines", r.open_lines},
-                {"boundaries", r.boundaries}};
-  j["cell"] = r.cell;
-  j["offset"] = r.offset;
-  j["constraints"] = {{"on_surface", r.constraints_on_surface}, {"off_surface", r.constraints_off_surface},
-                      {"merged", r.constraints_merged}};
-  j["partition_of_unity"] = {{"patches", r.patches},          {"octree_leaves", r.octree_leaves},
-                             {"grown", r.grown_patches},      {"strided", r.strided_patches},
-                             {"largest", r.largest_patch},    {"mean_centres", r.mean_patch},
-                             {"lu_fallbacks", r.lu_fallbacks}};
-  j["band_voxels"] = r.band_voxels;
-  j["band_complete"] = r.band_complete;
-  j["isosurface"] = {{"vertices", r.isosurface_vertices}, {"faces", r.isosurface_faces}};
-  if (r.snapped)
-    j["snap"] = {{"tolerance", r.snap_tolerance}, {"point_snap_ratio", r.point_snap_ratio},
-                 {"line_snap_ratio", r.line_snap_ratio}, {"max_gap", r.max_gap},
-                 {"max_gap_left", r.max_gap_left}, {"points_left", r.points_left},
-                 {"lines_left", r.lines_left}, {"boundaries_left", r.boundaries_left},
-                 {"faces_clipped", r.faces_clipped}};
-  j["output"] = {{"vertices", r.output_vertices}, {"faces", r.output_faces}, {"volume", r.volume}, {"area", r.area}};
-  j["output_valid"] = {{"closed", r.closed}, {"manifold", r.manifold}, {"self_intersecting_pairs", r.self_intersecting_pairs}};
-  j["timings_s"] = timings_json(r.timings_s);
-  return j;
-}
-
 Command add_model(CLI::App& root, Common& common) {
   auto* app = root.add_subcommand("model", "Build an orebody from constraint points, section loops and boundaries by "
                                            "RBF interpolation (partition of unity), then snap it to them (Zhong et al. 2022)");

@@ -8,30 +8,6 @@
 
 namespace lode::cli {
 
-Json reconstruct_report_json(const ReconstructReport& r) {
-  Json j;
-  j["input"] = {{"vertices", r.input_vertices}, {"faces", r.input_faces}};
-  j["output"] = {{"vertices", r.output_vertices}, {"faces", r.output_faces}};
-  j["voxel"] = r.voxel;
-  j["active_voxels"] = r.active_voxels;
-  j["winding_evaluations"] = r.winding_evaluations;
-  j["sign_tests"] = r.sign_tests;
-  j["sign"] = r.sign_method;
-  j["features"] = {{"edges", r.feature_edges}, {"lines", r.feature_lines}, {"corners", r.feature_corners},
-                   {"snapped", r.features_snapped}, {"left", r.features_left}};
-  j["edges_flipped"] = r.edges_flipped;
-  j["hausdorff"] = {{"two_sided", r.hausdorff}, {"input_to_output", r.hausdorff_input_to_output},
-                    {"output_to_input", r.hausdorff_output_to_input}, {"away_from_features", r.hausdorff_away_from_features},
-                    {"mean_distance", r.mean_distance}};
-  j["volume_before"] = r.volume_before;
-  j["volume_after"] = r.volume_after;
-  j["min_angle_deg"] = r.min_angle_deg;
-  j["edge_length"] = {{"min", r.edge_min}, {"mean", r.edge_mean}, {"max", r.edge_max}, {"stddev", r.edge_stddev}};
-  j["output_valid"] = {{"closed", r.closed}, {"manifold", r.manifold}, {"self_intersecting_pairs", r.self_intersecting_pairs}};
-  j["timings_s"] = timings_json(r.timings_s);
-  return j;
-}
-
 Command add_reconstruct(CLI::App& root, Common& common) {
   auto* app = root.add_subcommand("reconstruct", "Rebuild a wireframe into a uniform mesh of facet side l_rec, keeping "
                                                  "its creases (Li et al. 2021, section 2.2)");

@@ -9,37 +9,6 @@
 
 namespace lode::cli {
 
-Json check_report_json(const CheckReport& r);  // cmd_check.cpp
-
-Json repair_report_json(const RepairReport& r) {
-  Json j;
-  j["input"] = {{"vertices", r.input_vertices}, {"faces", r.input_faces}};
-  j["output"] = {{"vertices", r.output_vertices}, {"faces", r.output_faces}};
-  j["repairs"] = {{"vertices_welded", r.vertices_welded},
-                  {"faces_with_repeated_vertex_removed", r.faces_with_repeated_vertex_removed},
-                  {"needles_collapsed", r.needles_collapsed},
-                  {"duplicate_faces_removed", r.duplicate_faces_removed},
-                  {"membranes_removed", r.membranes_removed},
-                  {"non_manifold_edges_split", r.non_manifold_edges_split},
-                  {"non_manifold_vertices_split", r.non_manifold_vertices_split},
-                  {"fins_removed", r.fins_removed},
-                  {"faces_reoriented", r.faces_reoriented},
-                  {"holes_filled", r.holes_filled},
-                  {"hole_faces_added", r.hole_faces_added},
-                  {"holes_left", r.holes_left},
-                  {"self_intersections_found", r.self_intersections_found},
-                  {"self_intersections_fixed", r.self_intersections_fixed},
-                  {"self_intersections_left", r.self_intersections_left},
-                  {"vertices_relaxed", r.vertices_relaxed},
-                  {"faces_remeshed", r.faces_remeshed},
-                  {"unreferenced_vertices_removed", r.unreferenced_vertices_removed}};
-  j["not_repaired"] = r.not_repaired;
-  j["valid"] = r.final_check.valid;
-  j["check"] = check_report_json(r.final_check);
-  j["timings_s"] = timings_json(r.timings_s);
-  return j;
-}
-
 Command add_repair(CLI::App& root, Common& common) {
   auto* app = root.add_subcommand("repair", "Repair a wireframe: weld, drop degenerate and duplicate faces, split "
                                             "non-manifold elements, unify orientation, fill holes, resolve "

@@ -85,17 +85,7 @@ Command add_section(CLI::App& root, Common& common) {
               j["command"] = "section";
               j["mesh"] = o->mesh;
               j["out"] = o->out;
-              j["planes"] = r.report.planes;
-              j["planes_cutting"] = r.report.planes_cutting;
-              j["polylines"] = r.report.polylines;
-              j["loops"] = r.report.loops;
-              j["open_lines"] = r.report.open_lines;
-              j["points"] = r.report.points;
-              j["faces_cut"] = r.report.faces_cut;
-              j["branching_nodes"] = r.report.branching_nodes;
-              j["offset"] = p.offset;
-              j["step"] = p.step;
-              j["timings_s"] = timings_json(r.report.timings_s);
+              j.update(section_report_json(r.report, p));
               write_report(o->report, j);
             }
             say(common, o->out + ": " + std::to_string(r.report.polylines) + " section lines (" +

@@ -13,52 +13,6 @@
 
 namespace lode::cli {
 
-namespace {
-
-/// Defects a simplification must not have: everything lode check counts except being open
-/// (an open input stays open) and the face order (unified before simplifying).
-bool has_defects(const CheckReport& c) {
-  return c.non_manifold_edges > 0 || c.non_manifold_vertices > 0 || c.degenerate_faces > 0 || c.duplicate_faces > 0 ||
-         c.self_intersecting_pairs > 0 || c.flipped_edges > 0;
-}
-
-}  // namespace
-
-Json simplify_report_json(const SimplifyReport& r, const CheckReport& out) {
-  Json j;
-  j["input"] = {{"vertices", r.input_vertices}, {"faces", r.input_faces}};
-  j["output"] = {{"vertices", r.output_vertices}, {"faces", r.output_faces}};
-  j["target_faces"] = r.target_faces;
-  j["target_reached"] = r.target_reached;
-  j["faces_reoriented"] = r.faces_reoriented;
-  j["locked_vertices"] = {{"total", r.locked_vertices},
-                          {"lines", r.locked_by_lines},
-                          {"features", r.locked_features},
-                          {"borders", r.locked_borders},
-                          {"given", r.locked_given}};
-  j["frozen_vertices"] = r.frozen_vertices;
-  j["collapses"] = r.collapses;
-  j["refused"] = {{"link", r.refused_link},
-                  {"flip", r.refused_flip},
-                  {"quality", r.refused_quality},
-                  {"self_intersection", r.refused_self_intersection},
-                  {"error", r.refused_error}};
-  j["self_intersection_proofs"] = r.self_intersection_proofs;
-  j["rounds"] = r.rounds;
-  j["max_error"] = r.max_error;
-  j["output_check"] = {{"valid", out.valid},
-                       {"closed", out.closed},
-                       {"manifold", out.manifold},
-                       {"border_edges", out.border_edges},
-                       {"non_manifold_edges", out.non_manifold_edges},
-                       {"degenerate_faces", out.degenerate_faces},
-                       {"duplicate_faces", out.duplicate_faces},
-                       {"self_intersecting_pairs", out.self_intersecting_pairs},
-                       {"defects", has_defects(out)}};
-  j["timings_s"] = timings_json(r.timings_s);
-  return j;
-}
-
 std::string simplify_summary(const SimplifyReport& r, const CheckReport& out) {
   std::ostringstream s;
   s.precision(6);
@@ -69,7 +23,7 @@ std::string simplify_summary(const SimplifyReport& r, const CheckReport& out) {
     << " on borders); " << r.collapses << " collapses in " << r.rounds << " rounds, refused: " << r.refused_link
     << " link, " << r.refused_flip << " flip, " << r.refused_quality << " quality, " << r.refused_self_intersection
     << " self-intersection, " << r.refused_error << " over the error bound; max error " << r.max_error << "; output "
-    << (has_defects(out) ? "HAS DEFECTS" : (out.valid ? "valid" : "without new defects")) << "; "
+    << (simplify_has_defects(out) ? "HAS DEFECTS" : (out.valid ? "valid" : "without new defects")) << "; "
     << r.timings_s.back().second << " s";
   return s.str();
 }
@@ -159,7 +113,7 @@ Command add_simplify(CLI::App& root, Common& common) {
             }
             say(common, o->out + ": " + simplify_summary(r.report, out));
             if (!o->report.empty()) say(common, "report: " + o->report);
-            return r.report.target_reached && !has_defects(out) ? kExitOk : kExitDefects;
+            return r.report.target_reached && !simplify_has_defects(out) ? kExitOk : kExitDefects;
           }};
 }
 

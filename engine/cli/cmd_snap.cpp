@@ -14,29 +14,6 @@ std::string name_of(const std::string& path) { return std::filesystem::path(path
 
 }  // namespace
 
-Json snap_report_json(const SnapReport& r) {
-  Json j;
-  j["input"] = {{"faces", r.input_faces}};
-  j["output"] = {{"vertices", r.output_vertices}, {"faces", r.faces_after_clip}};
-  j["faces_after_snap"] = r.faces_after_snap;
-  j["faces_after_clip"] = r.faces_after_clip;
-  j["delta_faces_snap"] = static_cast<long long>(r.faces_after_snap) - static_cast<long long>(r.input_faces);
-  j["delta_faces_clip"] = static_cast<long long>(r.faces_after_clip) - static_cast<long long>(r.faces_after_snap);
-  j["tolerance"] = r.tolerance;
-  j["points"] = {{"total", r.points}, {"snapped", r.points_snapped}, {"snap_ratio", r.point_snap_ratio}, {"left", r.points_left}};
-  j["lines"] = {{"total", r.lines}, {"snapped", r.lines_snapped}, {"left", r.lines_left}};
-  j["boundaries"] = {{"total", r.boundaries}, {"snapped", r.boundaries_snapped}, {"left", r.boundaries_left}};
-  j["line_snap_ratio"] = r.line_snap_ratio;
-  j["max_gap"] = r.max_gap;
-  j["max_gap_left"] = r.max_gap_left;
-  j["min_angle_new_deg"] = r.min_angle_new_deg;
-  j["faces_clipped"] = r.faces_clipped;
-  j["output_valid"] = {{"closed", r.output_closed}, {"manifold", r.output_manifold},
-                       {"self_intersecting_pairs", r.self_intersecting_pairs}};
-  j["timings_s"] = timings_json(r.timings_s);
-  return j;
-}
-
 Command add_snap(CLI::App& root, Common& common) {
   auto* app = root.add_subcommand("snap", "Snap a mesh exactly to constraint points, lines and boundaries, and clip at "
                                           "the boundaries (Zhong et al. 2022)");

@@ -9,77 +9,6 @@
 
 namespace lode::cli {
 
-Json update_report_json(const UpdateReport& r) {
-  Json j;
-  j["input"] = {{"vertices", r.input_vertices}, {"faces", r.input_faces}};
-  j["output"] = {{"vertices", r.output_vertices}, {"faces", r.output_faces}};
-  j["faces_reoriented"] = r.faces_reoriented;
-  j["polylines"] = r.polylines;
-  j["input_polylines"] = r.input_polylines;
-  j["duplicate_polylines_removed"] = r.duplicate_polylines_removed;
-  j["repeated_points_removed"] = r.repeated_points_removed;
-  j["crossings"] = r.crossings;
-  {
-    Json merges = Json::array();
-    for (const auto& m : r.crossing_merges)
-      merges.push_back({{"polyline", m.polyline}, {"segment", m.segment}, {"other_polyline", m.other_polyline},
-                        {"other_segment", m.other_segment}, {"at", {m.at[0], m.at[1], m.at[2]}}, {"gap", m.gap}});
-    j["crossings_merged"] = {{"count", r.crossing_merges.size()}, {"max_gap", r.max_crossing_gap}, {"list", merges}};
-  }
-  j["samples"] = r.samples;
-  j["sample_interval"] = r.sample_interval;
-  j["mean_edge_length"] = r.mean_edge_length;
-  j["deformation_points"] = r.deformation_points;
-  j["chain_vertices"] = r.chain_vertices;
-  j["face_splits"] = r.face_splits;
-  j["edge_splits"] = r.edge_splits;
-  j["snapped_to_vertex"] = r.snapped_to_vertex;
-  j["walk_fallbacks"] = r.walk_fallbacks;
-  j["rings"] = r.rings;
-  j["roi_vertices"] = r.roi_vertices;
-  j["roi_components"] = r.roi_components;
-  auto hist = [](const AngleHistogram& h) {
-    return Json{{"faces", h.faces},
-                {"min_angle_deg", h.min_angle_deg},
-                {"share_all_angles_at_least_20_deg", h.share_at_least_20()},
-                {"histogram_deg", {{"0-5", h.histogram[0]}, {"5-10", h.histogram[1]}, {"10-20", h.histogram[2]},
-                                   {"20-30", h.histogram[3]}, {"30-45", h.histogram[4]}, {"45-60", h.histogram[5]}}}};
-  };
-  j["quality"] = {{"changed_faces_before", hist(r.quality_before)},
-                  {"changed_faces_after", hist(r.quality_after)},
-                  {"created_faces", hist(r.quality_created)},
-                  {"moved_faces_made_below_20_deg", r.moved_faces_made_below_20},
-                  {"moved_faces_made_below_5_deg", r.moved_faces_made_below_5}};
-  j["remesh"] = {{"splits", r.remesh_splits}, {"flips", r.remesh_flips}, {"moves", r.remesh_moves},
-                 {"min_angle_deg_before", r.roi_min_angle_before_deg}, {"min_angle_deg_after", r.roi_min_angle_after_deg}};
-  j["energy"] = r.energy;
-  j["weights"] = r.weights;
-  j["solver"] = r.solver;
-  j["deform_s"] = {{"assemble", r.deform_assemble_s}, {"factor", r.deform_factor_s}, {"solve", r.deform_solve_s}};
-  j["deform_solver_bytes"] = r.deform_solver_bytes;
-  j["vertices_moved"] = r.vertices_moved;
-  j["max_displacement"] = r.max_displacement;
-  j["max_projection_distance"] = r.max_projection_distance;
-  j["max_snap_gap"] = r.max_snap_gap;
-  j["snap_ratio"] = r.snap_ratio;
-  j["volume_before"] = r.volume_before;
-  j["volume_after"] = r.volume_after;
-  j["output_valid"] = {{"valid", r.output_valid},
-                       {"closed", r.output_closed},
-                       {"manifold", r.output_manifold},
-                       {"segments_covered", r.segments_covered},
-                       {"self_intersecting_pairs_in_roi", r.self_intersecting_pairs},
-                       {"self_intersections_found", r.self_intersections_found},
-                       {"self_intersections_fixed", r.self_intersections_fixed},
-                       {"vertices_relaxed", r.vertices_relaxed},
-                       {"edges_flipped", r.edges_flipped}};
-  if (r.simplified)
-    j["simplify"] = {{"faces_before", r.simplify_faces_before}, {"faces_after", r.output_faces},
-                     {"locked_vertices", r.simplify_locked_vertices}, {"max_error", r.simplify_max_error}};
-  j["timings_s"] = timings_json(r.timings_s);
-  return j;
-}
-
 std::string update_summary(const UpdateReport& r) {
   std::ostringstream s;
   s.precision(6);
@@ -182,6 +111,8 @@ Command add_update(CLI::App& root, Common& common) {
                 "Skip the self-intersection check (and repair) of the ROI");
   app->add_flag("--no-remesh", [o](std::int64_t) { o->p.remesh = false; },
                 "Deform the ROI as the embedding leaves it (no local remesh before and after the solve)");
+  app->add_flag("--no-collapse", [o](std::int64_t) { o->p.remesh_collapse = false; },
+                "Keep the needles the embedding makes beside the control lines (no collapses in the local remesh)");
   app->add_option("--repair-rounds", o->p.repair_rounds,
                   "Relaxation rounds to undo self-intersections in the ROI (0: only report them)")
       ->default_val(6);
