@@ -142,9 +142,30 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/lodeConfigVersion.cmake C
 install(FILES ${PROJECT_BINARY_DIR}/lodeConfig.cmake ${PROJECT_BINARY_DIR}/lodeConfigVersion.cmake
         DESTINATION ${LODE_CMAKE_DIR})
 
+# The Python module `lode` (python/, pybind11): on by default when pybind11 and a Python 3 with
+# its headers are found; off under the sanitizers, whose instrumented extension a plain python3
+# cannot load.
+if(LODE_SANITIZE OR LODE_SANITIZE_THREAD)
+  set(LODE_PYTHON_DEFAULT OFF)
+else()
+  find_package(Python 3 COMPONENTS Interpreter Development.Module QUIET)
+  find_package(pybind11 CONFIG QUIET)
+  if(Python_FOUND AND pybind11_FOUND)
+    set(LODE_PYTHON_DEFAULT ON)
+  else()
+    set(LODE_PYTHON_DEFAULT OFF)
+    message(STATUS "Python module off: pybind11-dev or python3-dev not found")
+  endif()
+endif()
+option(LODE_BUILD_PYTHON "Build the Python module (python/)" ${LODE_PYTHON_DEFAULT})
+if(LODE_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+
 if(LODE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  add_subdirectory(tests/python)
 endif()
 if(LODE_BUILD_BENCH)
   add_subdirectory(bench)
