@@ -63,7 +63,8 @@ def cli_report(path, drop=("command", "mesh", "lines", "out", "points", "boundar
     """The report `lode COMMAND --report` wrote, without its own fields (command, paths)."""
     with open(path) as f:
         j = json.load(f)
-    return without_timings({k: v for k, v in j.items() if k not in drop})
+    # Report fields named like a path option ("points", "lines") hold counts: only strings are paths.
+    return without_timings({k: v for k, v in j.items() if not (k in drop and isinstance(v, str))})
 
 
 def same_bytes(a, b):
