@@ -10,6 +10,8 @@ LODE_PACKAGES=(
   libbenchmark-dev libgtest-dev
   nlohmann-json3-dev libfast-float-dev libcli11-dev
   libsuitesparse-dev
+  # The Python module (python/, pybind11) and its pytest suite (tests/python).
+  pybind11-dev python3-dev python3-numpy python3-pytest
   # The Slurm job-array test (tests/slurm_test.cpp) starts a one-node cluster on this machine:
   # slurm-wlm pulls in slurmctld, slurmd and the client commands; munge authenticates them.
   slurm-wlm munge

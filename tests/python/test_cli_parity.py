@@ -117,3 +117,12 @@ def test_model(lens, tmp_path, lode_binary):
     m, rep = lode.model(lines=lode.read_polylines(tmp_path / "loops.csv"), cell=40)
     check_same(m, rep, tmp_path / "cli.ply", tmp_path / "r.json", tmp_path)
     assert rep["output"]["faces"] > 0
+
+
+def test_the_example_runs(lens, tmp_path):
+    import subprocess
+    import sys
+    r = subprocess.run([sys.executable, str(SOURCE_DIR / "python" / "examples" / "update_section.py"),
+                        str(lens / "lens.ply"), str(tmp_path / "out.ply")], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert '"snap_ratio": 1.0' in r.stdout and lode.check(lode.read_mesh(tmp_path / "out.ply"))["valid"]
