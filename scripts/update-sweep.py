@@ -59,6 +59,10 @@ def read_csv_points(path):
     return pts
 
 
+# The created faces' angle histograms of the valid edits (summed at the end).
+QUALITY = []
+
+
 def run(cmd):
     return subprocess.run(cmd, capture_output=True, text=True)
 
@@ -110,8 +114,13 @@ def one_edit(args, mesh, axis, frac, offset, work, extra):
             p.unlink(missing_ok=True)
     if problems:
         return tag, "FAIL", problems
+    created = report["quality"]["created_faces"]
+    QUALITY.append(created["histogram_deg"])
+    h = created["histogram_deg"]
+    low = h["0-5"] + h["5-10"] + h["10-20"]
     return tag, "ok", [f"roi {report['roi_vertices']} moved {report['vertices_moved']} "
-                       f"gap {report['max_snap_gap']:.1e} drawn points not vertices {missing}"]
+                       f"gap {report['max_snap_gap']:.1e} drawn points not vertices {missing}; "
+                       f"created faces {created['faces']}: {low} under 20 deg, {h['0-5']} under 5"]
 
 
 def main():
@@ -167,6 +176,12 @@ def main():
     share = ok / len(applied) if applied else 0
     print(f"\n{len(rows)} edits, {len(applied)} applied: {ok} valid ({100 * share:.1f}%), "
           f"{bad} exit 0 with a defect; " + ", ".join(f"{k}: {v}" for k, v in sorted(counts.items())))
+    if QUALITY:
+        total = {k: sum(h[k] for h in QUALITY) for k in QUALITY[0]}
+        n = sum(total.values())
+        low = total["0-5"] + total["5-10"] + total["10-20"]
+        print(f"faces the valid edits created: {n}, {100 * (n - low) / max(n, 1):.2f}% with every angle >= 20 deg, "
+              f"{total['0-5']} under 5 deg")
     return 0 if (share >= args.min_pass and bad == 0) else 1
 
 

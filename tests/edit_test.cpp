@@ -101,3 +101,82 @@ TEST(Edit, FlipRefusesWhatWouldBreakTheMesh) {
       EXPECT_FALSE(flip_edge(eg, c));
     }
 }
+
+// Collapses of the vertices an edit made: the table stays what a fresh build gives after each
+// one and after the compaction, the surface stays a closed manifold, the input's vertices keep
+// their ids and bits, and the journal rolls it all back.
+TEST(Edit, CollapsesAndCompactionKeepTheCornerTableExact) {
+  Mesh m = generate_orebody({.seed = 5, .triangles = 2000});
+  CornerTable ct = build_corner_table(m.tri, m.num_vertices());
+  EditMesh em{m.x, m.y, m.z, m.tri, ct};
+  const Mesh before = m;
+  const CornerTable ct_before = ct;
+  EditJournal j;
+  begin_journal(em, j);
+  const auto first = static_cast<uint32_t>(m.num_vertices());
+  for (uint32_t f = 0; f < 600; f += 5) {
+    const uint32_t a = m.tri[3 * f], b = m.tri[3 * f + 1], c = m.tri[3 * f + 2];
+    split_face(em, f, (m.x[a] + m.x[b] + m.x[c]) / 3, (m.y[a] + m.y[b] + m.y[c]) / 3, (m.z[a] + m.z[b] + m.z[c]) / 3);
+  }
+  const std::size_t made = m.num_vertices() - first;
+  ASSERT_GT(made, 100u);
+  std::vector<uint32_t> dead;
+  for (uint32_t u = first; u < m.num_vertices(); u += 2) {
+    std::vector<uint32_t> ring;
+    one_ring(ct, m.tri, u, ring);
+    for (uint32_t w : ring)
+      if (collapse_edge(em, u, w)) {
+        dead.push_back(u);
+        break;
+      }
+    expect_consistent(m, ct);
+  }
+  ASSERT_GT(dead.size(), 20u);
+  const std::size_t faces_before_compaction = m.num_faces();
+  const std::vector<uint32_t> remap = compact_vertices(em, dead, first);
+  expect_consistent(m, ct);
+  EXPECT_EQ(m.num_vertices(), first + made - dead.size());
+  EXPECT_EQ(m.num_faces(), faces_before_compaction);
+  EXPECT_EQ(m.num_faces(), before.num_faces() + 2 * (made - dead.size()));  // Euler: closed, same genus
+  for (uint32_t c = 0; c < ct.edge_status.size(); ++c) ASSERT_EQ(ct.edge_status[c], EdgeStatus::manifold) << "corner " << c;
+  for (uint32_t v = 0; v < first; ++v) ASSERT_TRUE(m.x[v] == before.x[v] && m.y[v] == before.y[v] && m.z[v] == before.z[v]);
+  for (uint32_t v : dead) EXPECT_EQ(remap[v - first], kNoVertex);
+  std::size_t kept = 0;
+  for (uint32_t r : remap)
+    if (r != kNoVertex) {
+      ++kept;
+      EXPECT_GE(r, first);
+      EXPECT_LT(r, m.num_vertices());
+    }
+  EXPECT_EQ(kept, made - dead.size());
+  for (uint32_t v = 0; v < m.num_vertices(); ++v) EXPECT_GT(for_each_fan_corner(ct, v, [](uint32_t) {}), 2u) << v;
+  roll_back(em, j);
+  EXPECT_TRUE(m == before);
+  EXPECT_EQ(ct.opp, ct_before.opp);
+  EXPECT_EQ(ct.vcorner, ct_before.vcorner);
+  EXPECT_EQ(ct.edge_status, ct_before.edge_status);
+}
+
+TEST(Edit, CollapseRefusesWhatWouldBreakTheMesh) {
+  // A tetrahedron: every collapse would fold two faces onto each other.
+  Mesh t;
+  t.add_vertex(0, 0, 0), t.add_vertex(1, 0, 0), t.add_vertex(0, 1, 0), t.add_vertex(0, 0, 1);
+  t.add_face(0, 2, 1), t.add_face(0, 1, 3), t.add_face(0, 3, 2), t.add_face(1, 2, 3);
+  CornerTable tt = build_corner_table(t.tri, t.num_vertices());
+  EditMesh et{t.x, t.y, t.z, t.tri, tt};
+  const Mesh tb = t;
+  for (uint32_t u = 0; u < 4; ++u)
+    for (uint32_t w = 0; w < 4; ++w) EXPECT_FALSE(collapse_edge(et, u, w)) << u << "->" << w;
+  EXPECT_TRUE(t == tb);
+  // On a border and between vertices that are not neighbours: refused, nothing changed.
+  Mesh g = grid(4);
+  CornerTable gt = build_corner_table(g.tri, g.num_vertices());
+  EditMesh eg{g.x, g.y, g.z, g.tri, gt};
+  const Mesh gb = g;
+  EXPECT_FALSE(collapse_edge(eg, 0, 1));    // border edge
+  EXPECT_FALSE(collapse_edge(eg, 6, 8));    // not an edge
+  EXPECT_FALSE(collapse_edge(eg, 6, 1));    // w on the border
+  EXPECT_TRUE(g == gb);
+  EXPECT_TRUE(collapse_edge(eg, 12, 6));    // interior: allowed
+  expect_consistent(g, gt);
+}

@@ -7,8 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-
 #include <cmath>
+#include <iostream>
 #include <set>
 
 #include "engine/src/mesh_view.hpp"
@@ -113,6 +113,7 @@ TEST(UpdateRobust, BabbittSectionEdits) {
   const Mesh m = repaired_babbitt();
   ASSERT_TRUE(check(m).valid);
   std::size_t valid = 0, refused = 0, total = 0;
+  std::array<std::size_t, 6> created{};  // the created faces' angle histogram, over the valid edits
   for (int axis = 0; axis < 3; ++axis)
     for (double at : {0.3, 0.5, 0.7})
       for (double offset : {-15.0, 10.0, 25.0}) {
@@ -124,6 +125,7 @@ TEST(UpdateRobust, BabbittSectionEdits) {
           if (r.report.output_valid) {
             ++valid;
             expect_valid_output(m, edit, r, what);
+            for (std::size_t b = 0; b < created.size(); ++b) created[b] += r.report.quality_created.histogram[b];
           } else {
             ++refused;  // ran, and says why the output is not valid (exit 1)
             EXPECT_TRUE(r.report.self_intersecting_pairs > 0 || !r.report.segments_covered) << what;
@@ -137,6 +139,18 @@ TEST(UpdateRobust, BabbittSectionEdits) {
   // All 27 valid since the section offsets stopped doubling back (2026-12-22; the sweep as a
   // whole 153 of 153).
   EXPECT_EQ(valid, total) << valid << " of " << total;
+  // The faces the edits created (bins 0-5, 5-10, 10-20, ... degrees): the collapses of the
+  // embedding's needles and the apex snaps beside the chains took this from 86% with every
+  // angle >= 20 degrees and 3.1% under 5 (the whole sweep) to 95% and 0.4% (this subset:
+  // 93.5% and 0.37%).
+  std::size_t n = 0;
+  for (std::size_t b : created) n += b;
+  ASSERT_GT(n, 0u);
+  const double good = static_cast<double>(n - created[0] - created[1] - created[2]) / static_cast<double>(n);
+  const double needles = static_cast<double>(created[0]) / static_cast<double>(n);
+  std::cout << "created faces " << n << ": " << 100 * good << "% >= 20 deg, " << created[0] << " under 5 deg\n";
+  EXPECT_GE(good, 0.92);
+  EXPECT_LE(needles, 0.006);
 }
 
 // A UV-style lens whose poles are fans of 300 thin triangles around a cone apex: loops through

@@ -108,7 +108,7 @@ Json update_report_json(const UpdateReport& r) {
                   {"moved_faces_made_below_20_deg", r.moved_faces_made_below_20},
                   {"moved_faces_made_below_5_deg", r.moved_faces_made_below_5}};
   j["remesh"] = {{"splits", r.remesh_splits}, {"flips", r.remesh_flips}, {"moves", r.remesh_moves},
-                 {"collapses", r.remesh_collapses}, {"min_angle_deg_before", r.roi_min_angle_before_deg}, {"min_angle_deg_after", r.roi_min_angle_after_deg}};
+                 {"collapses", r.remesh_collapses}, {"apex_snaps", r.remesh_apex_snaps}, {"min_angle_deg_before", r.roi_min_angle_before_deg}, {"min_angle_deg_after", r.roi_min_angle_after_deg}};
   j["energy"] = r.energy;
   j["weights"] = r.weights;
   j["solver"] = r.solver;

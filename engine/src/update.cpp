@@ -410,7 +410,7 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
     ep.max_merge_gap = params.crossing_tolerance >= 0 ? std::min(params.crossing_tolerance, params.max_crossing_gap)
                                                       : params.max_crossing_gap;
     ep.priority = params.crossing_priority;
-    const EmbedResult er = embed_polylines(em, cl.view(), cl.key, proj, ep);
+    EmbedResult er = embed_polylines(em, cl.view(), cl.key, proj, ep);
     if (!er.conflicts.empty()) {
       if (opts.conflicting)
         for (const EmbedConflict& c : er.conflicts) {
@@ -540,13 +540,74 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
       focus = er.chain;
       for (uint32_t v = static_cast<uint32_t>(journal.vertices); v < mesh.num_vertices(); ++v) focus.push_back(v);
     }
+    // After collapses and apex snaps: the chains replayed (a free vertex that took a chain
+    // vertex's place takes its target; one moved onto a chain edge gets the target between its
+    // ends'), the vertices removed from them dropped, then the vertices compacted away (only
+    // ones this update made) and every list of vertex ids renumbered.
+    auto drop_collapsed = [&](const LocalRemeshStats& rs) {
+      md.target.ensure(mesh.num_vertices());
+      for (const LocalRemeshStats::ChainEvent& ev : rs.chain_events) {
+        if (!ev.insert) {
+          const auto [u, w] = ev.moved;
+          const uint32_t k = md.target.get(u);
+          md.target.set(w, k);
+          md.target.set(u, IndexScratch::kNone);
+          er.chain[k] = w;
+          continue;
+        }
+        const auto& in = ev.inserted;
+        const uint32_t ka = md.target.get(in.a), kb = md.target.get(in.b);
+        const auto k = static_cast<uint32_t>(er.chain.size());
+        er.chain.push_back(in.v);
+        er.chain_polyline.push_back(er.chain_polyline[ka]);
+        for (int d = 0; d < 3; ++d) er.target.push_back((1 - in.t) * er.target[3 * ka + d] + in.t * er.target[3 * kb + d]);
+        ux.push_back(er.target[3 * k] - mesh.x[in.v]);
+        uy.push_back(er.target[3 * k + 1] - mesh.y[in.v]);
+        uz.push_back(er.target[3 * k + 2] - mesh.z[in.v]);
+        md.target.set(in.v, k);
+      }
+      std::vector<uint8_t> gone(er.chain.size(), 0);
+      for (uint32_t u : rs.removed)
+        if (const uint32_t k = md.target.get(u); k != IndexScratch::kNone) gone[k] = 1;
+      const auto first = static_cast<uint32_t>(journal.vertices);
+      const std::vector<uint32_t> remap = compact_vertices(em, rs.removed, first);
+      auto renum = [&](uint32_t v) { return v < first ? v : remap[v - first]; };
+      std::size_t n = 0;
+      for (std::size_t k = 0; k < er.chain.size(); ++k) {
+        if (gone[k]) continue;
+        er.chain[n] = renum(er.chain[k]);
+        for (int d = 0; d < 3; ++d) er.target[3 * n + d] = er.target[3 * k + d];
+        er.chain_polyline[n] = er.chain_polyline[k];
+        ux[n] = ux[k], uy[n] = uy[k], uz[n] = uz[k];
+        ++n;
+      }
+      er.chain.resize(n), er.target.resize(3 * n), er.chain_polyline.resize(n);
+      ux.resize(n), uy.resize(n), uz.resize(n);
+      md.target.reset();
+      md.target.ensure(mesh.num_vertices());
+      for (std::size_t k = 0; k < n; ++k) md.target.set(er.chain[k], static_cast<uint32_t>(k));
+      for (uint32_t& v : er.control_vertex) v = renum(v);
+      for (uint64_t& e : er.chain_edges) {
+        const uint32_t a = renum(static_cast<uint32_t>(e >> 32)), b = renum(static_cast<uint32_t>(e));
+        e = (uint64_t{std::min(a, b)} << 32) | std::max(a, b);
+      }
+      std::sort(er.chain_edges.begin(), er.chain_edges.end());
+      std::size_t r = 0;
+      for (uint32_t v : roi)
+        if (const uint32_t nv2 = renum(v); nv2 != kNoVertex) roi[r++] = nv2;
+      roi.resize(r);
+      rep.chain_vertices = er.chain.size();
+    };
     // One remesh pass around `at`: its work reported, the new vertices in the ROI and its faces
     // listed again.
     auto remesh_pass = [&](std::span<const uint32_t> at, const LocalRemeshParams& p) {
-      const LocalRemeshStats rs = remesh_region(em, roi, er.chain, er.chain_edges, at, p);
+      const LocalRemeshStats rs = remesh_region(em, roi, er.chain, er.chain_edges, at, p, er.control_vertex);
       rep.remesh_splits += rs.splits;
       rep.remesh_flips += rs.flips;
       rep.remesh_moves += rs.moves;
+      rep.remesh_collapses += rs.collapses;
+      rep.remesh_apex_snaps += rs.apex_snaps;
+      if (!rs.removed.empty() || !rs.chain_events.empty()) drop_collapsed(rs);
       md.target.ensure(mesh.num_vertices());
       rep.roi_vertices = roi.size();
       roi_faces = faces_around(roi);
@@ -554,7 +615,13 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
     if (params.remesh) {
       rmp.target_edge = remesh_target(cl, md.mean_edge);
       rmp.max_edge = std::max(rmp.target_edge, md.mean_edge);
+      // Before the solve, the needles the imprint made beside its chains are collapsed away
+      // (vertices it made only): after it the chains are where the control lines are and a
+      // collapse there would have to keep them straight as well.
+      rmp.collapse = params.remesh_collapse;
+      rmp.first_new = static_cast<uint32_t>(journal.vertices);
       remesh_pass(focus, rmp);
+      rmp.collapse = false;
     }
     const std::size_t journal_positions_pre = journal.position.size();
     clock.stage("remesh", 0.5);
@@ -657,7 +724,8 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
       // (all of those are ROI faces).
       // Repeats are fine: Scene::update marks each face once (and sorts only the patch it keeps).
       std::vector<uint32_t> changed(roi_faces);
-      for (const auto& [corner, old] : journal.tri) changed.push_back(corner / 3);
+      for (const auto& [corner, old] : journal.tri)
+        if (corner / 3 < mesh.num_faces()) changed.push_back(corner / 3);  // (a collapse may have removed the face)
       for (std::size_t f = journal.faces; f < mesh.num_faces(); ++f) changed.push_back(static_cast<uint32_t>(f));
       md.scene->update(view(mesh), changed);
     }
@@ -888,7 +956,8 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
       std::vector<uint32_t> changed_faces;
       {
         std::vector<uint32_t> cand(roi_faces);
-        for (const auto& [c, v] : journal.tri) cand.push_back(c / 3);
+        for (const auto& [c, v] : journal.tri)
+          if (c / 3 < mesh.num_faces()) cand.push_back(c / 3);
         std::sort(cand.begin(), cand.end());
         cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
         for (uint32_t f : cand) {

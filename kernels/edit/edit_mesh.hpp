@@ -73,6 +73,21 @@ bool flip_edge(EditMesh& m, uint32_t c);
 /// hold (an edge of the new triangles matched by neither).
 bool replace_faces(EditMesh& m, std::span<const uint32_t> faces, std::span<const uint32_t> tri);
 
+/// Collapses the edge u-w into w: u's faces are given to w, the two faces on the edge are removed
+/// (the last faces move into their slots, so face ids change) and u is left without faces (its
+/// vcorner kNoCorner) until compact_vertices. w keeps its position (move it first if it should
+/// go elsewhere). Refused (false, nothing changed) unless u, w and the two vertices across the
+/// edge are interior (every edge around them manifold) and u and w share exactly those two
+/// neighbours (the link condition: no duplicate edge or face, the surface stays manifold).
+/// Geometry is the caller's: nothing here checks that faces keep their orientation.
+bool collapse_edge(EditMesh& m, uint32_t u, uint32_t w);
+
+/// Removes the vertices `dead` (left without faces by collapse_edge; only ids >= `first`, the
+/// vertices appended since the edit began, are removed, so the input's ids stay stable) by
+/// moving the last vertices into their slots. Returns, per vertex id v >= first before the
+/// call, its id after it (remap[v - first]; kNoVertex for a removed one).
+std::vector<uint32_t> compact_vertices(EditMesh& m, std::vector<uint32_t> dead, uint32_t first);
+
 /// Moves vertex v to p, recording its old position in the journal (roll_back restores it).
 void move_vertex(EditMesh& m, uint32_t v, double px, double py, double pz);
 

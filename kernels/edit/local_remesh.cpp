@@ -68,8 +68,8 @@ constexpr double kCosCap = -0.9396926207859084;    // cos 160
 
 class Remesher {
  public:
-  Remesher(EditMesh& m, std::vector<uint32_t>& roi, std::span<const uint32_t> locked, std::span<const uint64_t> edges,
-           std::span<const uint32_t> focus, const LocalRemeshParams& p)
+  Remesher(EditMesh& m, std::vector<uint32_t>& roi, std::span<const uint32_t> locked, std::vector<uint64_t>& edges,
+           std::span<const uint32_t> focus, const LocalRemeshParams& p, std::span<const uint32_t> keep)
       : m_(m), roi_(roi), locked_edges_(edges), p_(p) {
     // The region worked on: the bad triangles among the ROI's and two rings around them, in the
     // ROI (one scan of the ROI; a well-shaped ROI leaves it empty).
@@ -123,6 +123,8 @@ class Remesher {
       const uint32_t i = local_.get(v);
       if (i != IndexScratch::kNone) locked_[i] = 1;
     }
+    keep_.ensure(m_.num_vertices());
+    for (uint32_t v : keep) keep_.set(v, 1);
     focus_.assign(region_.size(), all_focus ? 1 : 0);
     for (uint32_t i = 0; i < region_.size(); ++i)
       if (in_focus.get(region_[i]) != IndexScratch::kNone) focus_[i] = 1;
@@ -144,12 +146,13 @@ class Remesher {
     st_.min_angle_before_deg = min_angle_of(faces);
     if (p_.relax && p_.project) build_reference(faces);
     for (int it = 0; it < p_.iterations; ++it) {
-      const std::size_t before = st_.splits + st_.flips + st_.moves;
+      const std::size_t before = work();
       std::vector<uint32_t> bad_long, bad_shape;
       classify(faces, bad_long, bad_shape);
       if (bad_long.empty() && bad_shape.empty()) break;
       if (p_.split && p_.target_edge > 0 && !bad_long.empty()) split_pass(bad_long);
-      if (st_.splits + st_.flips + st_.moves != before) {
+      if (p_.collapse && !bad_shape.empty()) collapse_pass(bad_shape), apex_pass();
+      if (work() != before) {
         faces = region_faces();
         bad_long.clear(), bad_shape.clear();
         classify(faces, bad_long, bad_shape);
@@ -160,7 +163,7 @@ class Remesher {
         for (int s = 0; s < p_.relax_sweeps; ++s) relax_sweep(movers);
       }
       if (p_.flip) flip_passes(bad_shape);
-      if (st_.splits + st_.flips + st_.moves == before) break;
+      if (work() == before) break;
       faces = region_faces();
     }
     st_.min_angle_after_deg = min_angle_of(region_faces());
@@ -171,12 +174,13 @@ class Remesher {
   EditMesh& m_;
   std::vector<uint32_t>& roi_;  // the caller's ROI: new vertices join it
   std::vector<uint32_t> region_;  // the vertices worked on
-  std::span<const uint64_t> locked_edges_;
+  std::vector<uint64_t>& locked_edges_;  // sorted
+  IndexScratch keep_;  // never removed
   const LocalRemeshParams& p_;
   LocalRemeshStats st_;
   IndexScratch local_;  // vertex -> index in region_
   IndexScratch chain_;  // the locked vertices
-  std::vector<uint8_t> locked_, focus_;
+  std::vector<uint8_t> locked_, focus_, dead_;
   std::vector<double> dist_;
   bool have_dist_ = false;
   std::vector<double> rx_, ry_, rz_;  // the surface at the start, for projection
@@ -184,6 +188,7 @@ class Remesher {
   std::unique_ptr<Scene> ref_;
 
   P3 pos(uint32_t v) const { return {m_.x[v], m_.y[v], m_.z[v]}; }
+  std::size_t work() const { return st_.splits + st_.flips + st_.moves + st_.collapses + st_.apex_snaps; }
   uint32_t idx(uint32_t v) const { return local_.get(v); }
   bool in(uint32_t v) const { return local_.get(v) != IndexScratch::kNone; }
   bool edge_locked(uint32_t a, uint32_t b) const {
@@ -199,6 +204,9 @@ class Remesher {
     roi_.push_back(v);
     locked_.push_back(0);
     focus_.push_back(1);
+    if (!dead_.empty()) dead_.push_back(0);
+    keep_.ensure(static_cast<std::size_t>(v) + 1);
+    chain_.ensure(static_cast<std::size_t>(v) + 1);
     dist_.push_back(d);
   }
 
@@ -330,6 +338,212 @@ class Remesher {
       const uint32_t w = split_edge(m_, c, mid[0], mid[1], mid[2]);
       add_region(w, d);
       ++st_.splits;
+    }
+  }
+
+  // ---- collapses (new vertices only) ----
+
+  bool on_chain(uint32_t v) const { return chain_.get(v) != IndexScratch::kNone; }
+
+  // No edge around v is sharper than the feature angle: moving v's faces onto a neighbour
+  // cannot cut a crease or a corner off.
+  bool smooth(uint32_t v) const {
+    const double crease_cos = std::cos(p_.feature_angle_deg * std::numbers::pi / 180);
+    const P3 V = pos(v);
+    bool ok = true;
+    uint32_t n = 0;
+    P3 first{0, 0, 0}, prev{0, 0, 0};
+    auto sharp = [&](const P3& a, const P3& b) {
+      const double la = norm(a), lb = norm(b);
+      return la > 0 && lb > 0 && dot(a, b) < crease_cos * la * lb;
+    };
+    for_each_fan_corner(m_.ct, v, [&](uint32_t c) {
+      const P3 fn = cross(sub(pos(m_.tri[next_corner(c)]), V), sub(pos(m_.tri[prev_corner(c)]), V));
+      if (n == 0) first = fn;
+      else if (sharp(prev, fn)) ok = false;
+      prev = fn;
+      ++n;
+    });
+    return ok && n >= 3 && !sharp(prev, first);
+  }
+
+  void set_edge(uint32_t a, uint32_t b, bool on) {
+    const uint64_t k = edge_key(a, b);
+    auto it = std::lower_bound(locked_edges_.begin(), locked_edges_.end(), k);
+    const bool there = it != locked_edges_.end() && *it == k;
+    if (on && !there) locked_edges_.insert(it, k);
+    if (!on && there) locked_edges_.erase(it);
+  }
+
+  // u's neighbours across chain edges.
+  std::vector<uint32_t> chain_neighbours(uint32_t u) const {
+    std::vector<uint32_t> ring, out;
+    one_ring(m_.ct, m_.tri, u, ring);
+    for (uint32_t p : ring)
+      if (edge_locked(u, p)) out.push_back(p);
+    return out;
+  }
+
+  // Collapses u into w when that is allowed and raises the worst angle around them: u made by
+  // this edit and not kept; a chain vertex only along its chain (w keeps its place) or into a
+  // free smooth w, which moves onto u's place on the chain; a free u anywhere (w stays).
+  bool try_collapse(uint32_t u, uint32_t w) {
+    if (!in(u) || !in(w) || dead_[idx(u)] || dead_[idx(w)]) return false;
+    if (u < p_.first_new || keep_.get(u) != IndexScratch::kNone) return false;
+    const bool uc = on_chain(u), wc = on_chain(w);
+    std::vector<uint32_t> along;
+    bool take_place = false;  // w moves onto u's place on the chain
+    if (uc) {
+      along = chain_neighbours(u);
+      if (along.size() != 2) return false;  // a node where chains meet stays
+      if (!edge_locked(u, w)) {
+        if (wc || locked_[idx(w)] || !smooth(w)) return false;
+        take_place = true;
+      }
+    } else if (!smooth(u)) {
+      return false;
+    }
+    const P3 P = take_place ? pos(u) : pos(w);
+    // The faces that change: u's (not on the edge) with u -> P, and w's (not on the edge) with
+    // w -> P when w moves; their worst angle before, over both fans, and after.
+    const double tilt_cos = std::cos(p_.collapse_tilt_deg * std::numbers::pi / 180);
+    double before = -1, after = -1;
+    bool ok = true;
+    const bool merged_chain = uc || wc;
+    auto visit = [&](uint32_t v, uint32_t other, bool moves) {
+      const P3 V = pos(v);
+      for_each_fan_corner(m_.ct, v, [&](uint32_t c) {
+        const uint32_t a = m_.tri[next_corner(c)], b = m_.tri[prev_corner(c)];
+        const P3 A = pos(a), B = pos(b);
+        before = std::max(before, max_cos(V, A, B));
+        if (a == other || b == other) return;  // removed with the edge
+        const P3 Q = moves ? P : V;
+        after = std::max(after, max_cos(Q, A, B));
+        const P3 n0 = cross(sub(A, V), sub(B, V)), n1 = cross(sub(A, Q), sub(B, Q));
+        const double l0 = norm(n0), l1 = norm(n1);
+        if (!(l1 > 0) || !(dot(n0, n1) > tilt_cos * l0 * l1)) ok = false;
+        // A face of three chain vertices would be flattened onto the control lines.
+        if (merged_chain && on_chain(a) && on_chain(b)) ok = false;
+      });
+    };
+    visit(u, w, true);
+    if (!ok) return false;
+    visit(w, u, take_place);
+    if (!ok || !(after < before - 1e-12)) return false;
+    if (!collapse_edge(m_, u, w)) return false;
+    if (take_place) move_vertex(m_, w, P[0], P[1], P[2]);
+    ++st_.collapses;
+    dead_[idx(u)] = 1;
+    st_.removed.push_back(u);
+    if (uc) {
+      for (uint32_t p : along) set_edge(u, p, false);
+      if (take_place) {
+        for (uint32_t p : along) set_edge(w, p, true);
+        chain_.set(w, 1);
+        locked_[idx(w)] = 1;
+        st_.chain_events.push_back({false, {u, w}, {}});
+      } else {
+        for (uint32_t p : along)
+          if (p != w) set_edge(w, p, true);
+      }
+      chain_.set(u, IndexScratch::kNone);
+    }
+    return true;
+  }
+
+  // The short edges of the thin faces (the needles' short sides, the caps' apex edges), worst
+  // face first; each tried both ways.
+  void collapse_pass(const std::vector<uint32_t>& bad) {
+    dead_.resize(region_.size(), 0);
+    struct Cand {
+      double worst;
+      uint32_t a, b;
+    };
+    std::vector<Cand> cand;
+    for (uint32_t f : bad) {
+      const uint32_t t[3] = {m_.tri[3 * f], m_.tri[3 * f + 1], m_.tri[3 * f + 2]};
+      const double mc = max_cos(pos(t[0]), pos(t[1]), pos(t[2]));
+      if (!(mc > kCosMin)) continue;  // only thin faces; an obtuse one is the flips' work
+      double len[3], longest = 0;
+      for (int k = 0; k < 3; ++k) len[k] = norm(sub(pos(t[k]), pos(t[(k + 1) % 3]))), longest = std::max(longest, len[k]);
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t a = t[k], b = t[(k + 1) % 3];
+        if (len[k] < p_.collapse_ratio * longest && in(a) && in(b) && (a >= p_.first_new || b >= p_.first_new))
+          cand.push_back({mc, std::min(a, b), std::max(a, b)});
+      }
+    }
+    std::sort(cand.begin(), cand.end(), [](const Cand& x, const Cand& y) {
+      return x.worst != y.worst ? x.worst > y.worst : std::tie(x.a, x.b) < std::tie(y.a, y.b);
+    });
+    for (const Cand& c : cand) {
+      if (dead_[idx(c.a)] || dead_[idx(c.b)]) continue;
+      // The later-made vertex goes first (it is the one the edit made).
+      if (!try_collapse(c.b, c.a)) try_collapse(c.a, c.b);
+    }
+  }
+
+  // A cap whose long edge is a chain edge (a, b) and whose apex n is free: n moves onto the
+  // edge at its foot and the edge flips to n-y (y across it), so the chain runs a -> n -> b and
+  // the cap is gone. Made when it raises the worst angle of the faces it changes and tilts none
+  // more than collapse_tilt_deg.
+  bool try_apex(uint32_t f) {
+    for (uint32_t k = 0; k < 3; ++k) {
+      const uint32_t c = 3 * f + k;  // corner at the apex n, opposite a -> b
+      const uint32_t n = m_.tri[c], a = m_.tri[next_corner(c)], b = m_.tri[prev_corner(c)];
+      if (!in(n) || !in(a) || !in(b) || !edge_locked(a, b) || on_chain(n) || locked_[idx(n)]) continue;
+      if (!dead_.empty() && dead_[idx(n)]) continue;
+      if (m_.ct.edge_status[c] != EdgeStatus::manifold) continue;
+      const uint32_t o = m_.ct.opp[c];
+      const uint32_t y = m_.tri[o];
+      if (on_chain(y) || y == n || !smooth(n)) continue;
+      const P3 A = pos(a), B = pos(b), N = pos(n), Y = pos(y);
+      const P3 ab = sub(B, A);
+      const double t = dot(sub(N, A), ab) / dot(ab, ab);
+      if (!(t > 0.15 && t < 0.85)) continue;  // the chain's new edges not too short
+      const P3 P = add(A, mul(ab, t));
+      const double tilt_cos = std::cos(p_.collapse_tilt_deg * std::numbers::pi / 180);
+      auto tilted = [&](const P3& n0, const P3& n1) {
+        const double l0 = norm(n0), l1 = norm(n1);
+        return !(l1 > 0) || !(dot(n0, n1) > tilt_cos * l0 * l1);
+      };
+      double before = std::max(max_cos(N, A, B), max_cos(Y, B, A)), after = -1;
+      bool ok = true;
+      for_each_fan_corner(m_.ct, n, [&](uint32_t q) {
+        const uint32_t p1 = m_.tri[next_corner(q)], p2 = m_.tri[prev_corner(q)];
+        if (face_of(q) == f) return;
+        const P3 Q1 = pos(p1), Q2 = pos(p2);
+        before = std::max(before, max_cos(N, Q1, Q2));
+        after = std::max(after, max_cos(P, Q1, Q2));
+        if (tilted(cross(sub(Q1, N), sub(Q2, N)), cross(sub(Q1, P), sub(Q2, P)))) ok = false;
+      });
+      if (!ok) continue;
+      // The two faces the flip makes, (n, a, y) and (y, b, n), against (y, b, a) they replace.
+      const P3 was = cross(sub(B, Y), sub(A, Y));
+      if (tilted(was, cross(sub(A, P), sub(Y, P))) || tilted(was, cross(sub(B, Y), sub(P, Y)))) continue;
+      after = std::max({after, max_cos(P, A, Y), max_cos(Y, B, P)});
+      if (!(after < before - 1e-12)) continue;
+      if (!flip_edge(m_, c)) continue;
+      move_vertex(m_, n, P[0], P[1], P[2]);
+      set_edge(a, b, false);
+      set_edge(a, n, true);
+      set_edge(n, b, true);
+      chain_.set(n, 1);
+      locked_[idx(n)] = 1;
+      st_.chain_events.push_back({true, {}, {n, a, b, t}});
+      ++st_.apex_snaps;
+      return true;
+    }
+    return false;
+  }
+
+  // Over the region's faces as they are now (the collapses before changed the ids).
+  void apex_pass() {
+    dead_.resize(region_.size(), 0);
+    for (uint32_t f : region_faces()) {
+      const uint32_t t[3] = {m_.tri[3 * f], m_.tri[3 * f + 1], m_.tri[3 * f + 2]};
+      bool near = false;
+      for (uint32_t v : t) near = near || (in(v) && focus_[idx(v)]);
+      if (near && shape_bad(t, true)) try_apex(f);
     }
   }
 
@@ -539,9 +753,9 @@ double triangle_min_angle_deg(const double* a, const double* b, const double* c)
 }
 
 LocalRemeshStats remesh_region(EditMesh& m, std::vector<uint32_t>& region, std::span<const uint32_t> locked,
-                               std::span<const uint64_t> locked_edges, std::span<const uint32_t> focus,
-                               const LocalRemeshParams& params) {
-  Remesher r(m, region, locked, locked_edges, focus, params);
+                               std::vector<uint64_t>& locked_edges, std::span<const uint32_t> focus,
+                               const LocalRemeshParams& params, std::span<const uint32_t> keep) {
+  Remesher r(m, region, locked, locked_edges, focus, params, keep);
   return r.run();
 }
 

@@ -9,9 +9,9 @@
 // Restricted to the region: only region vertices move, only edges with both ends in the region
 // are split or flipped, locked vertices (deformation points, chain vertices) never move and
 // locked edges (the chains) are never split or flipped, so every constraint the embedding laid
-// survives, and everything outside the region keeps its bits and its faces. No edge is
-// collapsed (vertex ids of the mesh stay stable); a short edge with a free end is lengthened by
-// the relaxation instead. The target length grows away from the locked vertices (geodesic
+// survives, and everything outside the region keeps its bits and its faces. Collapses (when
+// asked) remove only vertices the edit itself made, so the input's vertex ids stay stable; other
+// short edges with a free end are lengthened by the relaxation instead. The target length grows away from the locked vertices (geodesic
 // distance along edges), from `target_edge` at them to `max_edge`, so a dense control line on
 // a coarse mesh refines a band around it, not the whole region. Every change goes through the
 // EditMesh journal. Deterministic: edges and vertices are visited in a fixed order.
@@ -49,22 +49,52 @@ struct LocalRemeshParams {
   bool focus_only = false;
   /// Split edges of a free vertex whose fan has faces more than this obtuse (degrees); 180: never.
   double max_angle_deg = 180;
+  /// Collapse the short edges of needles (shorter than collapse_ratio times their face's
+  /// longest edge) and caps' apexes, removing only vertices with ids >= first_new (made by the
+  /// edit, so the input's ids stay stable) that are not in `keep` (control vertices). A chain
+  /// vertex collapses along its chain, or into a free neighbour that then takes its place on
+  /// the chain; a collapse is made only when it raises the worst angle of the faces it changes
+  /// and tilts none of them more than collapse_tilt_deg.
+  bool collapse = false;
+  uint32_t first_new = std::numeric_limits<uint32_t>::max();
+  double collapse_ratio = 0.6;
+  double collapse_tilt_deg = 20;
 };
 
 struct LocalRemeshStats {
-  std::size_t splits = 0, flips = 0, moves = 0, rejected_moves = 0;
+  std::size_t splits = 0, flips = 0, moves = 0, rejected_moves = 0, collapses = 0;
+  std::size_t apex_snaps = 0;  ///< free vertices moved onto a chain edge next to a cap (see chain_events)
+  /// Vertices the collapses left without faces (compact them away with compact_vertices).
+  std::vector<uint32_t> removed;
+  /// What the collapses and apex snaps did to the chains, in the order made, for the caller to
+  /// replay (then drop the removed vertices): `insert` false: the free vertex moved.second took
+  /// chain vertex moved.first's place (and its target); true: a free vertex moved onto a chain
+  /// edge (a, b) at parameter t, which was flipped away: it joins the chain between a and b, its
+  /// target t of the way from a's to b's. A removed chain vertex not handed on left its chain
+  /// (its neighbours along it now share an edge).
+  struct ChainInsert {
+    uint32_t v, a, b;
+    double t;
+  };
+  struct ChainEvent {
+    bool insert;
+    std::pair<uint32_t, uint32_t> moved;
+    ChainInsert inserted;
+  };
+  std::vector<ChainEvent> chain_events;
   std::size_t region_faces = 0;
   double min_angle_before_deg = 180, min_angle_after_deg = 180;
 };
 
 /// Remeshes the faces around `region` (vertex ids; new vertices are appended to it). `locked`
 /// lists vertices that must not move, `locked_edges` edges (min id << 32 | max id, sorted) that
-/// must be neither split nor flipped. `focus` lists the vertices where the caller made its
+/// must be neither split nor flipped (kept sorted and current when collapses change the chains);
+/// `keep` lists vertices that are never removed. `focus` lists the vertices where the caller made its
 /// triangles (empty: all of the region): around them every triangle outside [20, 135] degrees
 /// is worked on, elsewhere only needles and caps (an angle under 5 or over 160 degrees).
 LocalRemeshStats remesh_region(EditMesh& m, std::vector<uint32_t>& region, std::span<const uint32_t> locked,
-                               std::span<const uint64_t> locked_edges, std::span<const uint32_t> focus,
-                               const LocalRemeshParams& params);
+                               std::vector<uint64_t>& locked_edges, std::span<const uint32_t> focus,
+                               const LocalRemeshParams& params, std::span<const uint32_t> keep = {});
 
 /// The cosine of the smallest angle of the triangle (a, b, c) (its largest cosine; 1 for a
 /// degenerate one): comparing these compares smallest angles without trigonometry.

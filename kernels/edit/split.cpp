@@ -6,29 +6,13 @@
 #include <unordered_map>
 
 #include "kernels/edit/edit_mesh.hpp"
+#include "kernels/edit/journal_writes.hpp"
 #include "kernels/topology/neighbourhood.hpp"
 
 namespace lode::kernels {
-namespace {
+using namespace journaled;
 
-// Writes that an undo may need: only entries below the journal's starting sizes matter
-// (appended elements are simply truncated away on roll-back).
-void set_opp(EditMesh& m, uint32_t c, uint32_t value) {
-  if (m.journal && c < 3 * m.journal->faces) m.journal->opp.emplace_back(c, m.ct.opp[c]);
-  m.ct.opp[c] = value;
-}
-void set_status(EditMesh& m, uint32_t c, EdgeStatus value) {
-  if (m.journal && c < 3 * m.journal->faces) m.journal->status.emplace_back(c, m.ct.edge_status[c]);
-  m.ct.edge_status[c] = value;
-}
-void set_tri(EditMesh& m, uint32_t c, uint32_t v) {
-  if (m.journal && c < 3 * m.journal->faces) m.journal->tri.emplace_back(c, m.tri[c]);
-  m.tri[c] = v;
-}
-void set_vcorner(EditMesh& m, uint32_t v, uint32_t c) {
-  if (m.journal && v < m.journal->vertices) m.journal->vcorner.emplace_back(v, m.ct.vcorner[v]);
-  m.ct.vcorner[v] = c;
-}
+namespace {
 
 void link(EditMesh& m, uint32_t a, uint32_t b) {
   set_opp(m, a, b);
@@ -267,8 +251,17 @@ void move_vertex(EditMesh& m, uint32_t v, double px, double py, double pz) {
 }
 
 void roll_back(EditMesh& m, EditJournal& j) {
+  // A collapse may have removed faces below the journal's starting count (their entries are
+  // journaled): the arrays grow back before the entries are restored.
+  if (m.tri.size() < 3 * j.faces) {
+    m.tri.resize(3 * j.faces);
+    m.ct.opp.resize(3 * j.faces);
+    m.ct.edge_status.resize(3 * j.faces);
+  }
+  // Moves of appended vertices need no undo (they are truncated away), and after a compaction
+  // their ids may lie past the end.
   for (auto it = j.position.rbegin(); it != j.position.rend(); ++it)
-    m.x[it->first] = it->second[0], m.y[it->first] = it->second[1], m.z[it->first] = it->second[2];
+    if (it->first < j.vertices) m.x[it->first] = it->second[0], m.y[it->first] = it->second[1], m.z[it->first] = it->second[2];
   for (auto it = j.tri.rbegin(); it != j.tri.rend(); ++it) m.tri[it->first] = it->second;
   for (auto it = j.opp.rbegin(); it != j.opp.rend(); ++it) m.ct.opp[it->first] = it->second;
   for (auto it = j.status.rbegin(); it != j.status.rend(); ++it) m.ct.edge_status[it->first] = it->second;

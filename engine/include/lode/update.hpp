@@ -74,6 +74,10 @@ struct UpdateParams {
   /// chains and everything outside the ROI untouched), so the solve works on well-shaped
   /// triangles and the output has them. false: deform the mesh as the embedding leaves it.
   bool remesh = true;
+  /// In the remesh before the solve, collapse the needles the embedding made beside its chains
+  /// (only vertices the update itself made are removed, so the input's vertex ids stay; a chain
+  /// vertex collapses along its chain or hands its place to a free neighbour).
+  bool remesh_collapse = true;
   int repair_rounds = 6;
   /// One-shot update() only: after the deformation, simplify to this fraction of the faces
   /// (Li et al. 2021 section 2.5) with everything within `simplify_lock_distance` of the control
@@ -116,7 +120,7 @@ struct UpdateReport {
   std::size_t chain_vertices = 0;       ///< vertices on the projective polylines (targets)
   std::size_t face_splits = 0, edge_splits = 0, snapped_to_vertex = 0, walk_fallbacks = 0;
   std::size_t roi_vertices = 0, roi_components = 0;
-  std::size_t remesh_splits = 0, remesh_flips = 0, remesh_moves = 0;  ///< the ROI's local remesh
+  std::size_t remesh_splits = 0, remesh_flips = 0, remesh_moves = 0, remesh_collapses = 0, remesh_apex_snaps = 0;  ///< the ROI's local remesh
   double roi_min_angle_before_deg = 0, roi_min_angle_after_deg = 0;   ///< smallest angle around the ROI
   /// The faces the update replaced or moved, as they were (before) and the faces it created or
   /// moved, as they are (after).
