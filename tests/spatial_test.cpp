@@ -13,8 +13,11 @@
 #include "kernels/geometry/closest_point.hpp"
 #include "kernels/geometry/measures.hpp"
 #include "kernels/geometry/tri_tri_intersect.hpp"
+#include "kernels/spatial/fan_certificate.hpp"
 #include "kernels/spatial/scene.hpp"
 #include "kernels/spatial/self_intersection.hpp"
+#include "kernels/topology/corner_table.hpp"
+#include "kernels/topology/neighbourhood.hpp"
 #include "lode/generate.hpp"
 #include "support/test_support.hpp"
 
@@ -344,6 +347,29 @@ TEST(SelfIntersection, FoldedFansMatchBruteForce) {
       if (pr.first % 2 == 0 || pr.second % 2 == 0) touching.push_back(pr);
     EXPECT_EQ(scene.intersecting_pairs(view(m), half), touching) << "trial " << trial;
     EXPECT_EQ(self_intersections_of(view(m), half), touching) << "trial " << trial;
+    if (trial % 2 == 0 && trial % 3 != 2) {
+      // With the fans certified from the corner table (as the update does on a manifold
+      // without pinched vertices), the pairs through certified corners are skipped and the
+      // answer stays the same.
+      const CornerTable ct = build_corner_table(m.tri, m.num_vertices());
+      IndexScratch cert;
+      cert.ensure(m.num_vertices());
+      std::size_t certified = 0;
+      for (uint32_t v = 0; v < m.num_vertices(); ++v) {
+        uint32_t na[kMaxCertifiedFan], nb[kMaxCertifiedFan], k = 0;
+        bool fits = true;
+        for_each_fan_corner(ct, v, [&](uint32_t c) {
+          if (k == kMaxCertifiedFan) fits = false;
+          else na[k] = m.tri[next_corner(c)], nb[k] = m.tri[prev_corner(c)], ++k;
+        });
+        const bool ok = fits && fan_certified(view(m), v, na, nb, k);
+        cert.set(v, ok ? 1 : 0);
+        certified += ok ? 1 : 0;
+      }
+      EXPECT_GT(certified, m.num_vertices() / 2);
+      EXPECT_EQ(scene.intersecting_pairs(view(m), half, &cert), touching) << "trial " << trial;
+      EXPECT_EQ(scene.intersecting_pairs(view(m), all, &cert), expected) << "trial " << trial;
+    }
     if (trial >= 2) {
       EXPECT_FALSE(expected.empty()) << "trial " << trial << " should fold something";
     }

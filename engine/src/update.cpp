@@ -12,6 +12,7 @@
 #include "engine/src/mesh_view.hpp"
 #include "engine/src/model_access.hpp"
 #include "engine/src/stage_clock.hpp"
+#include "kernels/core/parallel.hpp"
 #include "kernels/deform/laplacian_deform.hpp"
 #include "kernels/deform/relax.hpp"
 #include "kernels/edit/edit_mesh.hpp"
@@ -20,6 +21,7 @@
 #include "kernels/geometry/measures.hpp"
 #include "kernels/geometry/tri_tri_intersect.hpp"
 #include "kernels/polyline/preprocess.hpp"
+#include "kernels/spatial/fan_certificate.hpp"
 #include "kernels/spatial/scene.hpp"
 #include "kernels/spatial/self_intersection.hpp"
 #include "kernels/topology/corner_table.hpp"
@@ -51,6 +53,7 @@ struct Model::Impl {
   std::vector<uint8_t> mark;   // per vertex scratch, all zero between uses
   std::vector<uint8_t> moved;  // per vertex: backed up by this update (all zero between updates)
   IndexScratch target, ring;  // chain vertex -> its target; ROI ring distances
+  IndexScratch certified;     // ROI vertex -> 1 when its fan is certified (the check skips its pairs)
   DeformScratch deform_scratch;
 };
 
@@ -451,6 +454,7 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
       ~ResetScratch() {
         md.target.reset();
         md.ring.reset();
+        md.certified.reset();
       }
     } reset_scratch{md};
     std::vector<double> ux(er.chain.size()), uy(er.chain.size()), uz(er.chain.size());
@@ -804,7 +808,40 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
               std::binary_search(roi_faces.begin(), roi_faces.end(), pr.second))
             pairs.push_back(pr);
       } else {
-        pairs = md.scene->intersecting_pairs(view(mesh), roi_faces);
+        // The fans of the ROI's vertices certified first (exact; a pinched input vertex's
+        // corner-table fan is one of several, and a non-manifold edge stops a fan walk, so then
+        // none is): pairs through a certified
+        // corner need no exact test, and they are most of the candidates.
+        const IndexScratch* cert = nullptr;
+        if (md.pinched_vertices == 0 && bad == 0) {
+          std::vector<uint32_t> verts;
+          md.mark.resize(mesh.num_vertices(), 0);
+          for (uint32_t f : roi_faces)
+            for (int k = 0; k < 3; ++k)
+              if (const uint32_t v = mesh.tri[3 * f + k]; !md.mark[v]) md.mark[v] = 1, verts.push_back(v);
+          for (uint32_t v : verts) md.mark[v] = 0;
+          std::vector<uint8_t> ok(verts.size(), 0);
+          const MeshView mv = view(mesh);
+          parallel_blocks(verts.size(), 2048, [&](std::size_t lo, std::size_t hi) {
+            uint32_t na[kMaxCertifiedFan], nb[kMaxCertifiedFan];
+            for (std::size_t i = lo; i < hi; ++i) {
+              uint32_t k = 0;
+              bool fits = true;
+              for_each_fan_corner(md.ct, verts[i], [&](uint32_t c) {
+                if (k == kMaxCertifiedFan) {
+                  fits = false;
+                  return;
+                }
+                na[k] = mesh.tri[next_corner(c)], nb[k] = mesh.tri[prev_corner(c)], ++k;
+              });
+              ok[i] = fits && fan_certified(mv, verts[i], na, nb, k) ? 1 : 0;
+            }
+          });
+          md.certified.ensure(mesh.num_vertices());
+          for (std::size_t i = 0; i < verts.size(); ++i) md.certified.set(verts[i], ok[i]);
+          cert = &md.certified;
+        }
+        pairs = md.scene->intersecting_pairs(view(mesh), roi_faces, cert);
       }
       rep.self_intersections_found = pairs.size();
       // Local repair: relax the free ROI vertices around the intersecting faces (deformation

@@ -20,6 +20,7 @@
 #include <utility>
 #include <vector>
 
+#include "kernels/core/index_scratch.hpp"
 #include "kernels/core/mesh_view.hpp"
 
 namespace lode::kernels {
@@ -113,8 +114,12 @@ class Scene {
   /// mesh, whose faces intersect improperly (kernels/geometry/tri_tri_intersect.hpp), sorted.
   /// Candidates come from this index, so the cost follows the number of faces checked, not the
   /// size of the mesh. Precondition: the index is current for `mesh`.
+  /// `certified`, when given, marks (value 1) vertices whose fans are certified
+  /// (kernels/spatial/fan_certificate.hpp): pairs of faces through such a vertex meet properly
+  /// and are not tested (most of the candidates are the faces around a face's own corners).
   [[nodiscard]] std::vector<std::pair<uint32_t, uint32_t>> intersecting_pairs(const MeshView& mesh,
-                                                                              std::span<const uint32_t> faces) const;
+                                                                              std::span<const uint32_t> faces,
+                                                                              const IndexScratch* certified = nullptr) const;
 
   struct Impl;
 
