@@ -54,6 +54,7 @@ struct Model::Impl {
   std::vector<uint8_t> moved;  // per vertex: backed up by this update (all zero between updates)
   IndexScratch target, ring;  // chain vertex -> its target; ROI ring distances
   IndexScratch certified;     // ROI vertex -> 1 when its fan is certified (the check skips its pairs)
+  IndexScratch orig_at, orig_corner;  // the quality report's first positions and corner vertices
   DeformScratch deform_scratch;
 };
 
@@ -974,21 +975,37 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
     }
     // Quality of the faces the update created or moved, against those faces as they were.
     {
-      std::unordered_map<uint32_t, std::array<double, 3>> orig;  // first position of each moved vertex
-      auto note = [&](uint32_t v, const std::array<double, 3>& p) { orig.try_emplace(v, p); };
+      // First position of each moved input vertex and first vertex of each rewritten corner,
+      // in the model's scratch maps (O(changed) per update, no hash maps: 15 ms at 1M before).
+      // Appended vertices have no position to go back to: their faces are created ones.
+      struct ResetOrig {
+        Model::Impl& md;
+        ~ResetOrig() {
+          md.orig_at.reset();
+          md.orig_corner.reset();
+        }
+      } reset_orig{md};
+      std::vector<std::array<double, 3>> orig_pos;
+      md.orig_at.ensure(journal.vertices);
+      auto note = [&](uint32_t v, const std::array<double, 3>& p) {
+        if (v < journal.vertices && md.orig_at.get(v) == IndexScratch::kNone)
+          md.orig_at.set(v, static_cast<uint32_t>(orig_pos.size())), orig_pos.push_back(p);
+      };
       for (std::size_t k = 0; k < journal_positions_pre; ++k) note(journal.position[k].first, journal.position[k].second);
       for (std::size_t k = 0; k < moved_backup_deform; ++k) note(moved_backup[k].first, moved_backup[k].second);
       for (std::size_t k = journal_positions_pre; k < journal.position.size(); ++k) note(journal.position[k].first, journal.position[k].second);
       for (std::size_t k = moved_backup_deform; k < moved_backup.size(); ++k) note(moved_backup[k].first, moved_backup[k].second);
-      std::unordered_map<uint32_t, uint32_t> orig_tri;  // corner -> its first vertex
-      for (const auto& [c, v] : journal.tri) orig_tri.try_emplace(c, v);
+      md.orig_corner.ensure(3 * journal.faces);
+      for (const auto& [c, v] : journal.tri)
+        if (md.orig_corner.get(c) == IndexScratch::kNone) md.orig_corner.set(c, v);
+      auto orig_vertex = [&](uint32_t c) { return c < 3 * journal.faces ? md.orig_corner.get(c) : IndexScratch::kNone; };
       auto angle_of = [&](const std::array<std::array<double, 3>, 3>& t) {
         return triangle_min_angle_deg(t[0].data(), t[1].data(), t[2].data());
       };
       auto now_pos = [&](uint32_t v) { return std::array<double, 3>{mesh.x[v], mesh.y[v], mesh.z[v]}; };
       auto old_pos = [&](uint32_t v) {
-        auto it = orig.find(v);
-        return it != orig.end() ? it->second : now_pos(v);
+        const uint32_t i = v < journal.vertices ? md.orig_at.get(v) : IndexScratch::kNone;
+        return i != IndexScratch::kNone ? orig_pos[i] : now_pos(v);
       };
       std::vector<uint32_t> changed_faces;
       {
@@ -1001,8 +1018,8 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
           bool changed = f >= journal.faces;
           for (int k = 0; k < 3 && !changed; ++k) {
             const uint32_t c = 3 * f + static_cast<uint32_t>(k);
-            if (orig_tri.count(c) && orig_tri.at(c) != mesh.tri[c]) changed = true;
-            if (orig.count(mesh.tri[c]) && orig.at(mesh.tri[c]) != now_pos(mesh.tri[c])) changed = true;
+            if (const uint32_t o = orig_vertex(c); o != IndexScratch::kNone && o != mesh.tri[c]) changed = true;
+            if (old_pos(mesh.tri[c]) != now_pos(mesh.tri[c])) changed = true;
           }
           if (changed) changed_faces.push_back(f);
         }
@@ -1020,8 +1037,8 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
         ++rep.quality_after.faces;
         bool created = f >= journal.faces;
         for (int k = 0; k < 3 && !created; ++k) {
-          const auto it = orig_tri.find(3 * f + static_cast<uint32_t>(k));
-          created = it != orig_tri.end() && it->second != mesh.tri[3 * f + static_cast<uint32_t>(k)];
+          const uint32_t o = orig_vertex(3 * f + static_cast<uint32_t>(k));
+          created = o != IndexScratch::kNone && o != mesh.tri[3 * f + static_cast<uint32_t>(k)];
         }
         if (created) {
           bin(after, rep.quality_created.histogram);
@@ -1032,8 +1049,8 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
         std::array<std::array<double, 3>, 3> t;
         for (int k = 0; k < 3; ++k) {
           const uint32_t c = 3 * f + static_cast<uint32_t>(k);
-          const auto it = orig_tri.find(c);
-          t[static_cast<std::size_t>(k)] = old_pos(it != orig_tri.end() ? it->second : mesh.tri[c]);
+          const uint32_t o = orig_vertex(c);
+          t[static_cast<std::size_t>(k)] = old_pos(o != IndexScratch::kNone ? o : mesh.tri[c]);
         }
         const double before = angle_of(t);
         bin(before, rep.quality_before.histogram);

@@ -143,7 +143,6 @@ class Remesher {
     if (region_.empty()) return st_;
     std::vector<uint32_t> faces = region_faces();
     st_.region_faces = faces.size();
-    st_.min_angle_before_deg = min_angle_of(faces);
     if (p_.relax && p_.project) build_reference(faces);
     for (int it = 0; it < p_.iterations; ++it) {
       const std::size_t before = work();
@@ -151,12 +150,14 @@ class Remesher {
       classify(faces, bad_long, bad_shape);
       if (bad_long.empty() && bad_shape.empty()) break;
       if (p_.split && p_.target_edge > 0 && !bad_long.empty()) split_pass(bad_long);
-      if (p_.collapse && !bad_shape.empty()) collapse_pass(bad_shape), apex_pass();
+      if (p_.collapse && !bad_shape.empty()) collapse_pass(bad_shape);
       if (work() != before) {
         faces = region_faces();
         bad_long.clear(), bad_shape.clear();
         classify(faces, bad_long, bad_shape);
       }
+      // Apex snaps flip and move, never remove: the ids just listed stay valid.
+      if (p_.collapse) apex_pass(bad_shape);
       if (p_.flip) flip_passes(bad_shape);
       if (p_.relax) {
         std::vector<uint32_t> movers = movers_of(bad_shape);
@@ -166,7 +167,6 @@ class Remesher {
       if (work() == before) break;
       faces = region_faces();
     }
-    st_.min_angle_after_deg = min_angle_of(region_faces());
     return st_;
   }
 
@@ -251,12 +251,6 @@ class Remesher {
       });
     }
     return f;
-  }
-
-  double min_angle_of(const std::vector<uint32_t>& faces) const {
-    double worst = -1;
-    for (uint32_t f : faces) worst = std::max(worst, max_cos(pos(m_.tri[3 * f]), pos(m_.tri[3 * f + 1]), pos(m_.tri[3 * f + 2])));
-    return faces.empty() ? 180 : std::acos(std::clamp(worst, -1.0, 1.0)) * 180 / std::numbers::pi;
   }
 
   // Faces with an edge longer than twice its target (between two region vertices, not
@@ -536,10 +530,9 @@ class Remesher {
     return false;
   }
 
-  // Over the region's faces as they are now (the collapses before changed the ids).
-  void apex_pass() {
+  void apex_pass(const std::vector<uint32_t>& bad) {
     dead_.resize(region_.size(), 0);
-    for (uint32_t f : region_faces()) {
+    for (uint32_t f : bad) {
       const uint32_t t[3] = {m_.tri[3 * f], m_.tri[3 * f + 1], m_.tri[3 * f + 2]};
       bool near = false;
       for (uint32_t v : t) near = near || (in(v) && focus_[idx(v)]);

@@ -83,7 +83,6 @@ struct LocalRemeshStats {
   };
   std::vector<ChainEvent> chain_events;
   std::size_t region_faces = 0;
-  double min_angle_before_deg = 180, min_angle_after_deg = 180;
 };
 
 /// Remeshes the faces around `region` (vertex ids; new vertices are appended to it). `locked`

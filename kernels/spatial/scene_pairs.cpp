@@ -54,10 +54,11 @@ struct PairQuery {
   std::vector<std::pair<uint32_t, uint32_t>>* out;
   bool in_patch = false;
   uint32_t n = 0;  // faces in the group
-  uint32_t f[kGroup];
-  Box box[kGroup];
-  Vec3d tf[kGroup][3];
-  uint32_t vf[kGroup][3];
+  Box group{};     // their union: most candidates of the sphere around it miss it
+  uint32_t f[kGroup]{};
+  Box box[kGroup]{};
+  Vec3d tf[kGroup][3]{};
+  uint32_t vf[kGroup][3]{};
 };
 
 bool in_region(const std::vector<uint64_t>& bits, uint32_t g) { return (bits[g >> 6] >> (g & 63)) & 1u; }
@@ -66,8 +67,9 @@ bool pair_callback(RTCPointQueryFunctionArguments* args) {
   auto* q = static_cast<PairQuery*>(args->userPtr);
   const MeshView& m = *q->mesh;
   auto test = [&](uint32_t g) {
-    const bool g_in = in_region(*q->in_region, g);
     const Box bg = face_box(m, g);
+    if (!overlap(q->group, bg)) return;
+    const bool g_in = in_region(*q->in_region, g);
     uint32_t vg[3] = {m.tri[3 * g], m.tri[3 * g + 1], m.tri[3 * g + 2]};
     Vec3d tg[3];
     bool have_tg = false;
@@ -153,12 +155,12 @@ std::vector<std::pair<uint32_t, uint32_t>> Scene::intersecting_pairs(const MeshV
         // A face joins the group while the group's box stays within three times its largest
         // member's (a jump of the Morton order starts a new group).
         for (; i < hi && q.n < kGroup; ++i) {
-          const Box b = face_box(mesh, order[i]);
+          const Box fb = face_box(mesh, order[i]);
           Box u = all;
           double diag = 0, udiag = 0;
           for (int a = 0; a < 3; ++a) {
-            u.lo[a] = std::min(u.lo[a], b.lo[a]), u.hi[a] = std::max(u.hi[a], b.hi[a]);
-            diag += (b.hi[a] - b.lo[a]) * (b.hi[a] - b.lo[a]);
+            u.lo[a] = std::min(u.lo[a], fb.lo[a]), u.hi[a] = std::max(u.hi[a], fb.hi[a]);
+            diag += (fb.hi[a] - fb.lo[a]) * (fb.hi[a] - fb.lo[a]);
             udiag += (u.hi[a] - u.lo[a]) * (u.hi[a] - u.lo[a]);
           }
           const double big = std::max(largest, std::sqrt(diag));
@@ -167,12 +169,13 @@ std::vector<std::pair<uint32_t, uint32_t>> Scene::intersecting_pairs(const MeshV
           all = u;
           const uint32_t n = q.n++;
           q.f[n] = order[i];
-          q.box[n] = b;
+          q.box[n] = fb;
           for (int k = 0; k < 3; ++k) {
             q.vf[n][k] = mesh.tri[3 * q.f[n] + k];
             q.tf[n][k] = {mesh.x[q.vf[n][k]], mesh.y[q.vf[n][k]], mesh.z[q.vf[n][k]]};
           }
         }
+        q.group = all;
         // A sphere around the group's box, in the local float frame, padded for the float
         // rounding.
         RTCPointQuery pq;
