@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <numbers>
 #include <sstream>
 #include <unordered_map>
 
@@ -749,7 +750,8 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
     {
       std::vector<double> qx, qy, qz;
       // At the control points the gap is their distance to their own vertex (measured above);
-      // along each segment, points a tenth of a mean edge apart (4 to 64 of them) measured
+      // along each segment, points a quarter of a mean edge apart (4 to 64 of them: a chain vertex
+      // off its segment takes the faces of its edges, a mean edge long, off with it) measured
       // against the output surface: a chain that left its segment anywhere shows.
       for (uint32_t i = 0; i < np; ++i) {
         const uint32_t v = er.control_vertex[i];
@@ -762,7 +764,7 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
         for (uint32_t k = 0; k < segs; ++k) {
           const uint32_t a = s + k, b = s + (k + 1) % (e - s);
           const double len = std::hypot(cl.x[b] - cl.x[a], cl.y[b] - cl.y[a], cl.z[b] - cl.z[a]);
-          const int n = static_cast<int>(std::clamp(std::ceil(len / (0.1 * md.mean_edge)), 4.0, 64.0));
+          const int n = static_cast<int>(std::clamp(std::ceil(len / (0.25 * md.mean_edge)), 4.0, 64.0));
           for (int j = 1; j <= n; ++j) {
             const double t = static_cast<double>(j) / (n + 1);
             qx.push_back(cl.x[a] + t * (cl.x[b] - cl.x[a]));
@@ -772,7 +774,11 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
         }
       }
       std::vector<double> gap(qx.size());
-      md.scene->closest_distances(view(mesh), qx, qy, qz, gap);
+      // Points along the lines are in order (coherent), and almost all lie on the output: a
+      // search within a hair of them answers those, only the others get the full search.
+      QueryOptions along;
+      along.coherent = true;
+      closest_distances_reach_first(*md.scene, view(mesh), qx, qy, qz, gap, 1e-3 * md.mean_edge, along);
       for (double g : gap) rep.max_snap_gap = std::max(rep.max_snap_gap, g);
     }
 
@@ -999,9 +1005,6 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
       for (const auto& [c, v] : journal.tri)
         if (md.orig_corner.get(c) == IndexScratch::kNone) md.orig_corner.set(c, v);
       auto orig_vertex = [&](uint32_t c) { return c < 3 * journal.faces ? md.orig_corner.get(c) : IndexScratch::kNone; };
-      auto angle_of = [&](const std::array<std::array<double, 3>, 3>& t) {
-        return triangle_min_angle_deg(t[0].data(), t[1].data(), t[2].data());
-      };
       auto now_pos = [&](uint32_t v) { return std::array<double, 3>{mesh.x[v], mesh.y[v], mesh.z[v]}; };
       auto old_pos = [&](uint32_t v) {
         const uint32_t i = v < journal.vertices ? md.orig_at.get(v) : IndexScratch::kNone;
@@ -1026,14 +1029,23 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
         for (std::size_t f = journal.faces; f < mesh.num_faces(); ++f)
           if (!std::binary_search(cand.begin(), cand.end(), static_cast<uint32_t>(f))) changed_faces.push_back(static_cast<uint32_t>(f));
       }
-      auto bin = [](double a, std::array<std::size_t, 6>& h) {
-        h[a < 5 ? 0 : a < 10 ? 1 : a < 20 ? 2 : a < 30 ? 3 : a < 45 ? 4 : 5]++;
+      // By the cosine of each face's smallest angle (its largest cosine): bins and the
+      // 20- and 5-degree lines compared without trigonometry, one acos per minimum at the end.
+      const double kCos[5] = {0.99619469809174555, 0.98480775301220802, 0.93969262078590832, 0.86602540378443860,
+                              0.70710678118654752};  // 5, 10, 20, 30, 45 degrees
+      auto bin = [&](double mc, std::array<std::size_t, 6>& h) {
+        std::size_t b = 0;
+        while (b < 5 && !(mc > kCos[b])) ++b;
+        h[b]++;
       };
-      rep.quality_before.min_angle_deg = rep.quality_after.min_angle_deg = rep.quality_created.min_angle_deg = 180;
+      auto max_cos_of = [&](const std::array<std::array<double, 3>, 3>& t) {
+        return triangle_max_cos(t[0].data(), t[1].data(), t[2].data());
+      };
+      double worst_before = -1, worst_after = -1, worst_created = -1;
       for (uint32_t f : changed_faces) {
-        const double after = angle_of({now_pos(mesh.tri[3 * f]), now_pos(mesh.tri[3 * f + 1]), now_pos(mesh.tri[3 * f + 2])});
+        const double after = max_cos_of({now_pos(mesh.tri[3 * f]), now_pos(mesh.tri[3 * f + 1]), now_pos(mesh.tri[3 * f + 2])});
         bin(after, rep.quality_after.histogram);
-        rep.quality_after.min_angle_deg = std::min(rep.quality_after.min_angle_deg, after);
+        worst_after = std::max(worst_after, after);
         ++rep.quality_after.faces;
         bool created = f >= journal.faces;
         for (int k = 0; k < 3 && !created; ++k) {
@@ -1042,7 +1054,7 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
         }
         if (created) {
           bin(after, rep.quality_created.histogram);
-          rep.quality_created.min_angle_deg = std::min(rep.quality_created.min_angle_deg, after);
+          worst_created = std::max(worst_created, after);
           ++rep.quality_created.faces;
         }
         if (f >= journal.faces) continue;
@@ -1052,15 +1064,19 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
           const uint32_t o = orig_vertex(c);
           t[static_cast<std::size_t>(k)] = old_pos(o != IndexScratch::kNone ? o : mesh.tri[c]);
         }
-        const double before = angle_of(t);
+        const double before = max_cos_of(t);
         bin(before, rep.quality_before.histogram);
-        rep.quality_before.min_angle_deg = std::min(rep.quality_before.min_angle_deg, before);
+        worst_before = std::max(worst_before, before);
         ++rep.quality_before.faces;
         if (!created) {
-          rep.moved_faces_made_below_20 += before >= 20 && after < 20 ? 1 : 0;
-          rep.moved_faces_made_below_5 += before >= 5 && after < 5 ? 1 : 0;
+          rep.moved_faces_made_below_20 += !(before > kCos[2]) && after > kCos[2] ? 1 : 0;
+          rep.moved_faces_made_below_5 += !(before > kCos[0]) && after > kCos[0] ? 1 : 0;
         }
       }
+      auto degrees = [](double mc) { return mc < -0.5 ? 180.0 : std::acos(std::clamp(mc, -1.0, 1.0)) * 180 / std::numbers::pi; };
+      rep.quality_before.min_angle_deg = degrees(worst_before);
+      rep.quality_after.min_angle_deg = degrees(worst_after);
+      rep.quality_created.min_angle_deg = degrees(worst_created);
     }
     rep.output_valid = rep.output_manifold && rep.self_intersecting_pairs == 0 && (rep.output_closed || !input_closed) &&
                        rep.segments_covered;
