@@ -11,9 +11,9 @@
 #include <numbers>
 #include <limits>
 #include <queue>
-#include <unordered_map>
 
 #include "kernels/core/index_scratch.hpp"
+#include "kernels/core/parallel.hpp"
 #include "kernels/spatial/scene.hpp"
 #include "kernels/topology/neighbourhood.hpp"
 
@@ -83,23 +83,31 @@ class Remesher {
       if (in_roi.get(v) != IndexScratch::kNone) in_focus.set(v, 1);
     const bool all_focus = focus.empty();
     std::vector<uint32_t> seeds;
-    for (uint32_t i = 0; i < order.size(); ++i)
-      for_each_fan_corner(m_.ct, order[i], [&](uint32_t c) {
-        const uint32_t a = m_.tri[next_corner(c)], b = m_.tri[prev_corner(c)];
-        const uint32_t ia = in_roi.get(a), ib = in_roi.get(b);
-        if (!((ia == IndexScratch::kNone || ia > i) && (ib == IndexScratch::kNone || ib > i))) return;
-        const uint32_t f = face_of(c);
-        const uint32_t t[3] = {m_.tri[3 * f], m_.tri[3 * f + 1], m_.tri[3 * f + 2]};
-        bool near = all_focus;
-        for (uint32_t v : t) near = near || in_focus.get(v) != IndexScratch::kNone;
-        bool long_edge = false;
-        if (p_.target_edge > 0)
-          for (int k = 0; k < 3; ++k)
-            if (norm(sub(pos(t[k]), pos(t[(k + 1) % 3]))) > 2.0 * std::min(p_.max_edge, p_.target_edge)) long_edge = true;
-        if ((near || !p_.focus_only) && (long_edge || shape_bad(t, near)))
-          for (uint32_t v : t)
-            if (in_roi.get(v) != IndexScratch::kNone) seeds.push_back(v);
-      });
+    auto consider = [&](uint32_t f) {
+      const uint32_t t[3] = {m_.tri[3 * f], m_.tri[3 * f + 1], m_.tri[3 * f + 2]};
+      bool near = all_focus;
+      for (uint32_t v : t) near = near || in_focus.get(v) != IndexScratch::kNone;
+      bool long_edge = false;
+      if (p_.target_edge > 0)
+        for (int k = 0; k < 3; ++k)
+          if (norm(sub(pos(t[k]), pos(t[(k + 1) % 3]))) > 2.0 * std::min(p_.max_edge, p_.target_edge)) long_edge = true;
+      if ((near || !p_.focus_only) && (long_edge || shape_bad(t, near)))
+        for (uint32_t v : t)
+          if (in_roi.get(v) != IndexScratch::kNone) seeds.push_back(v);
+    };
+    if (p_.focus_only && !all_focus) {
+      // Only faces at the focus can be seeds: their fans are all that is scanned (a face at
+      // two focus vertices is looked at twice; its vertices are seeds once).
+      for (uint32_t v : focus)
+        if (in_roi.get(v) != IndexScratch::kNone) for_each_fan_corner(m_.ct, v, [&](uint32_t c) { consider(face_of(c)); });
+    } else {
+      for (uint32_t i = 0; i < order.size(); ++i)
+        for_each_fan_corner(m_.ct, order[i], [&](uint32_t c) {
+          const uint32_t a = m_.tri[next_corner(c)], b = m_.tri[prev_corner(c)];
+          const uint32_t ia = in_roi.get(a), ib = in_roi.get(b);
+          if ((ia == IndexScratch::kNone || ia > i) && (ib == IndexScratch::kNone || ib > i)) consider(face_of(c));
+        });
+    }
     local_.ensure(m_.num_vertices());
     std::vector<uint32_t> frontier;
     for (uint32_t v : seeds)
@@ -241,52 +249,86 @@ class Remesher {
 
   // Faces with a region vertex, each once (from its first region vertex in region order).
   std::vector<uint32_t> region_faces() const {
-    std::vector<uint32_t> f;
-    for (uint32_t i = 0; i < region_.size(); ++i) {
-      const uint32_t v = region_[i];
-      for_each_fan_corner(m_.ct, v, [&](uint32_t c) {
+    return gather(region_.size(), [&](std::size_t i, std::vector<uint32_t>& out, std::vector<uint32_t>&) {
+      for_each_fan_corner(m_.ct, region_[i], [&](uint32_t c) {
         const uint32_t a = m_.tri[next_corner(c)], b = m_.tri[prev_corner(c)];
         const uint32_t ia = idx(a), ib = idx(b);
-        if ((ia == IndexScratch::kNone || ia > i) && (ib == IndexScratch::kNone || ib > i)) f.push_back(face_of(c));
+        if ((ia == IndexScratch::kNone || ia > i) && (ib == IndexScratch::kNone || ib > i)) out.push_back(face_of(c));
       });
-    }
-    return f;
+    });
   }
 
   // Faces with an edge longer than twice its target (between two region vertices, not
-  // locked), and faces with an angle outside [20, 135] degrees.
+  // locked), and faces with an angle outside [20, 135] degrees. The scan runs in parallel; the
+  // few faces with an edge long enough to need the distances are decided after it.
   void classify(const std::vector<uint32_t>& faces, std::vector<uint32_t>& too_long, std::vector<uint32_t>& bad) {
-    for (uint32_t f : faces) {
+    const double floor = 2.0 * std::min(p_.max_edge, p_.target_edge);  // below any target
+    std::vector<uint32_t> maybe_long;
+    bad = gather(
+        faces.size(),
+        [&](std::size_t i, std::vector<uint32_t>& out, std::vector<uint32_t>& out2) {
+          const uint32_t f = faces[i];
+          const uint32_t t[3] = {m_.tri[3 * f], m_.tri[3 * f + 1], m_.tri[3 * f + 2]};
+          bool near = false;
+          for (uint32_t v : t)
+            if (in(v) && focus_[idx(v)]) near = true;
+          if (shape_bad(t, near)) out.push_back(f);
+          if (p_.target_edge > 0)
+            for (int k = 0; k < 3; ++k) {
+              const uint32_t a = t[k], b = t[(k + 1) % 3];
+              if (in(a) && in(b) && norm(sub(pos(a), pos(b))) > floor) {
+                out2.push_back(f);
+                break;
+              }
+            }
+        },
+        &maybe_long);
+    for (uint32_t f : maybe_long) {
       const uint32_t t[3] = {m_.tri[3 * f], m_.tri[3 * f + 1], m_.tri[3 * f + 2]};
-      const P3 A = pos(t[0]), B = pos(t[1]), C = pos(t[2]);
-      (void)A, (void)B, (void)C;
-      bool near = false;
-      for (uint32_t v : t)
-        if (in(v) && focus_[idx(v)]) near = true;
-      if (shape_bad(t, near)) bad.push_back(f);
-      if (p_.target_edge > 0)
-        for (int k = 0; k < 3; ++k) {
-          const uint32_t a = t[k], b = t[(k + 1) % 3];
-          if (!in(a) || !in(b)) continue;
-          const double len = norm(sub(pos(a), pos(b)));
-          if (!(len > 2.0 * std::min(p_.max_edge, p_.target_edge))) continue;  // below any target
-          ensure_distances();
-          if (len > 2.0 * target(0.5 * (dist(a) + dist(b)))) {
-            too_long.push_back(f);
-            break;
-          }
+      ensure_distances();
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t a = t[k], b = t[(k + 1) % 3];
+        if (!in(a) || !in(b)) continue;
+        if (norm(sub(pos(a), pos(b))) > 2.0 * target(0.5 * (dist(a) + dist(b)))) {
+          too_long.push_back(f);
+          break;
         }
+      }
     }
   }
 
+  // emit(i, out, out2) for i in [0, n), in parallel over fixed chunks; the outputs joined in
+  // chunk order, so the lists are the same whatever the thread count.
+  template <class F>
+  static std::vector<uint32_t> gather(std::size_t n, F&& emit, std::vector<uint32_t>* second = nullptr) {
+    constexpr std::size_t kChunk = 2048;
+    const std::size_t chunks = (n + kChunk - 1) / kChunk;
+    std::vector<std::vector<uint32_t>> parts(chunks), parts2(chunks);
+    parallel_blocks(chunks, 1, [&](std::size_t c0, std::size_t c1) {
+      for (std::size_t c = c0; c < c1; ++c)
+        for (std::size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) emit(i, parts[c], parts2[c]);
+    });
+    std::vector<uint32_t> out;
+    for (const auto& p : parts) out.insert(out.end(), p.begin(), p.end());
+    if (second)
+      for (const auto& p : parts2) second->insert(second->end(), p.begin(), p.end());
+    return out;
+  }
+
   void build_reference(const std::vector<uint32_t>& faces) {
-    std::unordered_map<uint32_t, uint32_t> id;
+    // Vertex -> its id in the reference copy (a scratch map: a hash map cost ~10 ms at 1M).
+    IndexScratch id;
+    id.ensure(m_.num_vertices());
     for (uint32_t f : faces)
       for (int k = 0; k < 3; ++k) {
         const uint32_t v = m_.tri[3 * f + k];
-        auto [it, inserted] = id.try_emplace(v, static_cast<uint32_t>(rx_.size()));
-        if (inserted) rx_.push_back(m_.x[v]), ry_.push_back(m_.y[v]), rz_.push_back(m_.z[v]);
-        rtri_.push_back(it->second);
+        uint32_t r = id.get(v);
+        if (r == IndexScratch::kNone) {
+          r = static_cast<uint32_t>(rx_.size());
+          id.set(v, r);
+          rx_.push_back(m_.x[v]), ry_.push_back(m_.y[v]), rz_.push_back(m_.z[v]);
+        }
+        rtri_.push_back(r);
       }
     if (!rtri_.empty()) ref_ = std::make_unique<Scene>(MeshView{rx_, ry_, rz_, rtri_}, SceneBuild::fast_build);
   }
