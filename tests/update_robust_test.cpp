@@ -140,17 +140,17 @@ TEST(UpdateRobust, BabbittSectionEdits) {
   // whole 153 of 153).
   EXPECT_EQ(valid, total) << valid << " of " << total;
   // The faces the edits created (bins 0-5, 5-10, 10-20, ... degrees): the collapses of the
-  // embedding's needles and the apex snaps beside the chains took this from 86% with every
-  // angle >= 20 degrees and 3.1% under 5 (the whole sweep) to 95% and 0.4% (this subset:
-  // 93.5% and 0.37%).
+  // embedding's needles and the apex snaps beside the chains, before the solve and again after
+  // it, took this from 86% with every angle >= 20 degrees and 3.1% under 5 (the whole sweep) to
+  // 96% and 0.28% (this subset: 94.6% and 0.28%).
   std::size_t n = 0;
   for (std::size_t b : created) n += b;
   ASSERT_GT(n, 0u);
   const double good = static_cast<double>(n - created[0] - created[1] - created[2]) / static_cast<double>(n);
   const double needles = static_cast<double>(created[0]) / static_cast<double>(n);
   std::cout << "created faces " << n << ": " << 100 * good << "% >= 20 deg, " << created[0] << " under 5 deg\n";
-  EXPECT_GE(good, 0.92);
-  EXPECT_LE(needles, 0.006);
+  EXPECT_GE(good, 0.935);
+  EXPECT_LE(needles, 0.005);
 }
 
 // A UV-style lens whose poles are fans of 300 thin triangles around a cone apex: loops through

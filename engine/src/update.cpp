@@ -707,8 +707,11 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
         const double now = max_cos({mesh.x[t[0]], mesh.y[t[0]], mesh.z[t[0]]}, {mesh.x[t[1]], mesh.y[t[1]], mesh.z[t[1]]},
                                    {mesh.x[t[2]], mesh.y[t[2]], mesh.z[t[2]]});
         if (!(now > kCos20)) continue;
+        // A thin face the update made (it has a vertex the update added) gets a second try with
+        // the collapses too, on the deformed surface where the first pass's refusals may not hold.
+        const bool made = params.remesh_collapse && (t[0] >= journal.vertices || t[1] >= journal.vertices || t[2] >= journal.vertices);
         const double then = max_cos(was(t[0]), was(t[1]), was(t[2]));
-        if (now > std::max(then, kCos20) + 0.005) stretched.insert(stretched.end(), t, t + 3);
+        if (made || now > std::max(then, kCos20) + 0.005) stretched.insert(stretched.end(), t, t + 3);
       }
       std::sort(stretched.begin(), stretched.end());
       stretched.erase(std::unique(stretched.begin(), stretched.end()), stretched.end());
@@ -716,6 +719,9 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
     if (params.remesh && !stretched.empty()) {
       LocalRemeshParams post = rmp;
       post.focus_only = true;
+      // The chains are on their control segments now: a collapse along a chain, a vertex
+      // taking a chain vertex's place and an apex moved onto a chain edge all keep them there.
+      post.collapse = params.remesh_collapse;
       remesh_pass(stretched, post);
     }
     rep.roi_min_angle_after_deg = min_angle_of(mesh, roi_faces);
