@@ -29,6 +29,16 @@ foreach(test_file ${LODE_TEST_FILES})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
 
+# ---- OMF 2 files Lode writes, checked independently: Python's zipfile, gzip and json and a small
+# Thrift compact reader of the script's own (tests/omf_check.py). Debian's /usr/bin/python3 (the
+# one on PATH may lack modules); skipped (77) without it. omf_test writes the files first.
+target_compile_definitions(omf_test PRIVATE LODE_OMF_CHECK_DIR="${CMAKE_CURRENT_BINARY_DIR}/omf_check")
+add_test(NAME omf_python_check
+         COMMAND sh -c "[ -x /usr/bin/python3 ] || exit 77; \"$1\" --gtest_filter=OmfRoundTrip.WritesFilesForThePythonCheck >/dev/null && /usr/bin/python3 \"$2\" \"$3/lens.omf\" && /usr/bin/python3 \"$2\" \"$3/lines.omf\""
+                 omf_python_check $<TARGET_FILE:omf_test> ${CMAKE_CURRENT_SOURCE_DIR}/omf_check.py
+                 ${CMAKE_CURRENT_BINARY_DIR}/omf_check)
+set_tests_properties(omf_python_check PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+
 # ---- the C API, compiled as C (tests/c_api_test.c), linked against the C++ engine ----
 enable_language(C)
 find_package(Threads REQUIRED)

@@ -72,6 +72,31 @@ void add_common_options(CLI::App& app, Common& common) {
       ->check(non_negative());
 }
 
+void add_element_option(CLI::App& app, Common& common) {
+  app.add_option("--element", common.element,
+                 "OMF input: the surface to read, by name (default: the file's only surface)");
+}
+
+Mesh read_mesh_input(const std::string& path, const Common& common) {
+  std::vector<std::string> warnings;
+  io::ReadOptions options;
+  options.element = common.element;
+  options.warnings = &warnings;
+  Mesh mesh = io::read_mesh(path, options);
+  for (const std::string& w : warnings) say(common, "warning: " + w);
+  return mesh;
+}
+
+Polylines read_lines_input(const std::string& path, const Common& common, const std::string& element) {
+  std::vector<std::string> warnings;
+  io::ReadOptions options;
+  options.element = element;
+  options.warnings = &warnings;
+  Polylines lines = io::read_polylines(path, options);
+  for (const std::string& w : warnings) say(common, "warning: " + w);
+  return lines;
+}
+
 void write_report(const std::filesystem::path& path, const Json& report) {
   io::write_file_atomically(path, report.dump(2) + "\n");
 }

@@ -13,6 +13,7 @@
 
 #include "engine/src/report_json.hpp"
 #include "lode/control.hpp"
+#include "lode/mesh.hpp"
 #include "lode/view.hpp"
 
 #include <mutex>
@@ -32,7 +33,16 @@ struct Common {
   /// Given to every pipeline: the cancel flag is raised by SIGINT/SIGTERM, so an interrupted run
   /// stops at its next stage boundary and writes nothing (exit 130).
   RunControl control;
+  /// --element NAME of the commands that read a mesh: the OMF element to read.
+  std::string element;
 };
+
+/// Adds --element NAME (the surface to read from an OMF file) to a command that reads a mesh.
+void add_element_option(CLI::App& app, Common& common);
+/// Reads a mesh (--element applies) or polylines (every line set of an OMF merged; `element`
+/// for convert), printing what the read skipped (OMF elements, attributes) unless --quiet.
+Mesh read_mesh_input(const std::string& path, const Common& common);
+Polylines read_lines_input(const std::string& path, const Common& common, const std::string& element = {});
 
 inline constexpr int kExitInterrupted = 130;
 

@@ -50,9 +50,10 @@ Command add_check(CLI::App& root, Common& common) {
   app->add_flag("--no-self-intersections", o->no_self, "Skip the self-intersection search (the costliest stage)");
   app->add_option("--max-listed", o->max_listed, "How many offending elements each defect list keeps")->default_val(100);
   add_common_options(*app, common);
+  add_element_option(*app, common);
   return {app, [o, &common]() {
             check_outputs({o->report}, {o->mesh});
-            const Mesh mesh = io::read_mesh(o->mesh);
+            const Mesh mesh = read_mesh_input(o->mesh, common);
             CheckParams p;
             p.self_intersections = !o->no_self;
             p.max_listed = o->max_listed;

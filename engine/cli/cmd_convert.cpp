@@ -6,8 +6,8 @@
 namespace lode::cli {
 
 Command add_convert(CLI::App& root, Common& common) {
-  auto* app = root.add_subcommand("convert", "Convert a mesh (.obj .ply .stl .off .ts .dxf .dtm) or polylines (.obj .csv "
-                                             ".pl .dxf .str .gmt .utm) by extension");
+  auto* app = root.add_subcommand("convert", "Convert a mesh (.obj .ply .stl .off .ts .dxf .dtm .omf) or polylines (.obj .csv "
+                                             ".pl .dxf .str .gmt .utm .omf) by extension");
   struct Opts {
     std::string in, out;
     bool ascii = false, lines = false;
@@ -18,6 +18,7 @@ Command add_convert(CLI::App& root, Common& common) {
   app->add_flag("--ascii", o->ascii, "Write the ASCII variant of PLY or STL (default: binary)");
   app->add_flag("--lines", o->lines, "Treat the input as polylines (default for .csv)");
   add_common_options(*app, common);
+  add_element_option(*app, common);
   return {app, [o, &common]() {
             // A Surpac DTM output also writes its string file beside it.
             std::vector<std::filesystem::path> outs{o->out};
@@ -26,12 +27,12 @@ Command add_convert(CLI::App& root, Common& common) {
             const bool as_lines =
                 o->lines || !io::holds_meshes(io::format_of(o->in)) || !io::holds_meshes(io::format_of(o->out));
             if (as_lines) {
-              const Polylines p = io::read_polylines(o->in);
+              const Polylines p = read_lines_input(o->in, common, common.element);
               io::write_polylines(p, o->out);
               say(common, o->in + " -> " + o->out + ": " + std::to_string(p.num_polylines()) + " polylines, " +
                               std::to_string(p.num_points()) + " points");
             } else {
-              const Mesh m = io::read_mesh(o->in);
+              const Mesh m = read_mesh_input(o->in, common);
               io::WriteOptions w;
               w.binary = !o->ascii;
               io::write_mesh(m, o->out, w);

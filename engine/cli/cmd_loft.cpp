@@ -33,7 +33,7 @@ Command add_loft(CLI::App& root, Common& common) {
                                                 : LoftRule::min_area;
             p.resample = !o->no_resample;
             LoftReport r;
-            const Mesh m = loft(io::read_polylines(o->lines), p, r);
+            const Mesh m = loft(read_lines_input(o->lines, common), p, r);
             io::write_mesh(m, o->out);
             if (!o->report.empty()) {
               Json j;
@@ -74,7 +74,7 @@ Command add_splice(CLI::App& root, Common& common) {
             check_outputs({o->out, o->report}, ins);
             (void)io::format_of(o->out);
             std::vector<Mesh> ms;
-            for (const auto& p : o->meshes) ms.push_back(io::read_mesh(p));
+            for (const auto& p : o->meshes) ms.push_back(read_mesh_input(p, common));
             SpliceReport r;
             const Mesh m = splice(ms, o->p, r);
             io::write_mesh(m, o->out);

@@ -39,8 +39,8 @@ Command add_model(CLI::App& root, Common& common) {
             (void)io::format_of(o->out);
             ImplicitModelInput in;
             if (!o->points.empty()) in.points = io::read_points(o->points);
-            if (!o->lines.empty()) in.lines = io::read_polylines(o->lines);
-            if (!o->boundary.empty()) in.boundaries = io::read_polylines(o->boundary);
+            if (!o->lines.empty()) in.lines = read_lines_input(o->lines, common);
+            if (!o->boundary.empty()) in.boundaries = read_lines_input(o->boundary, common);
             o->p.snap = !o->no_snap;
             o->p.control = common.control;
             const ImplicitModelResult r = implicit_model(in, o->p);

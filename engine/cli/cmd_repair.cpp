@@ -30,12 +30,13 @@ Command add_repair(CLI::App& root, Common& common) {
   app->add_flag("--no-fill-holes", o->no_holes, "Leave holes open");
   app->add_flag("--no-self-intersections", o->no_self, "Do not resolve self-intersections");
   add_common_options(*app, common);
+  add_element_option(*app, common);
   return {app, [o, &common]() {
             check_outputs({o->out, o->report}, {o->mesh});
             (void)io::format_of(o->out);
             o->p.fill_holes = !o->no_holes;
             o->p.resolve_self_intersections = !o->no_self;
-            const Mesh mesh = io::read_mesh(o->mesh);
+            const Mesh mesh = read_mesh_input(o->mesh, common);
             o->p.control = common.control;
             check_memory(common, mesh.num_vertices(), mesh.num_faces(), "repair");
             const RepairResult r = repair(mesh, o->p);

@@ -59,6 +59,7 @@ Command add_section(CLI::App& root, Common& common) {
       ->default_val(0.0);
   app->add_option("--report", o->report, "Write the JSON report here");
   add_common_options(*app, common);
+  add_element_option(*app, common);
   return {app, [o, &common]() {
             check_outputs({o->out, o->report}, {o->mesh});
             if (!io::holds_polylines(io::format_of(o->out)))
@@ -76,7 +77,7 @@ Command add_section(CLI::App& root, Common& common) {
             p.control = common.control;
             ProgressBar bar(common, "section");
             if (bar.enabled()) p.control.progress = bar.callback();
-            const Mesh m = io::read_mesh(o->mesh);
+            const Mesh m = read_mesh_input(o->mesh, common);
             const SectionResult r = section(m, p);
             bar.finish();
             io::write_polylines(r.lines, o->out);

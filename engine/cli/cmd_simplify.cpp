@@ -76,6 +76,7 @@ Command add_simplify(CLI::App& root, Common& common) {
   app->add_flag("--no-self-intersections", [o](std::int64_t) { o->p.check_self_intersections = false; },
                 "Skip the exact self-intersection tests of the collapses (faster, no guarantee)");
   add_common_options(*app, common);
+  add_element_option(*app, common);
   return {app, [o, &common]() {
             if (o->ratio < 0 && o->faces == 0 && o->max_error < 0)
               throw InvalidInput("simplify: give --ratio or --faces, and/or --max-error");
@@ -87,9 +88,9 @@ Command add_simplify(CLI::App& root, Common& common) {
             if (o->ratio >= 0) p.ratio = o->ratio;
             if (o->max_error >= 0) p.max_error = o->max_error;
             p.lock_borders = !o->keep_borders_free;
-            const Mesh mesh = io::read_mesh(o->mesh);
+            const Mesh mesh = read_mesh_input(o->mesh, common);
             if (!o->lock_lines.empty()) {
-              p.lock_lines = io::read_polylines(o->lock_lines);
+              p.lock_lines = read_lines_input(o->lock_lines, common);
               p.lock_distance = o->lock_distance;
             }
             SimplifyResult r = simplify(mesh, p);

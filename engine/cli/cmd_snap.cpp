@@ -36,16 +36,17 @@ Command add_snap(CLI::App& root, Common& common) {
   app->add_option("--report", o->report, "Write the JSON report here");
   add_view_option(*app, o->view);
   add_common_options(*app, common);
+  add_element_option(*app, common);
   return {app, [o, &common]() {
             check_outputs({o->out, o->report, o->view}, {o->mesh, o->points, o->lines, o->boundary});
             (void)io::format_of(o->out);
             check_view_output(o->view);
             o->p.clip = !o->no_clip;
-            const Mesh mesh = io::read_mesh(o->mesh);
+            const Mesh mesh = read_mesh_input(o->mesh, common);
             SnapInput in;
             if (!o->points.empty()) in.points = io::read_points(o->points);
-            if (!o->lines.empty()) in.lines = io::read_polylines(o->lines);
-            if (!o->boundary.empty()) in.boundaries = io::read_polylines(o->boundary);
+            if (!o->lines.empty()) in.lines = read_lines_input(o->lines, common);
+            if (!o->boundary.empty()) in.boundaries = read_lines_input(o->boundary, common);
             o->p.control = common.control;
             check_memory(common, mesh.num_vertices(), mesh.num_faces(), "snap");
             const SnapResult r = snap(mesh, in, o->p);
@@ -94,13 +95,14 @@ Command add_clip(CLI::App& root, Common& common) {
   app->add_option("--report", o->report, "Write the JSON report here");
   add_view_option(*app, o->view);
   add_common_options(*app, common);
+  add_element_option(*app, common);
   return {app, [o, &common]() {
             check_outputs({o->out, o->report, o->view}, {o->mesh, o->boundary});
             (void)io::format_of(o->out);
             check_view_output(o->view);
-            const Mesh mesh = io::read_mesh(o->mesh);
+            const Mesh mesh = read_mesh_input(o->mesh, common);
             SnapInput in;
-            in.boundaries = io::read_polylines(o->boundary);
+            in.boundaries = read_lines_input(o->boundary, common);
             o->p.control = common.control;
             check_memory(common, mesh.num_vertices(), mesh.num_faces(), "clip");
             const SnapResult r = snap(mesh, in, o->p);

@@ -117,6 +117,7 @@ Command add_update(CLI::App& root, Common& common) {
                   "Relaxation rounds to undo self-intersections in the ROI (0: only report them)")
       ->default_val(6);
   add_common_options(*app, common);
+  add_element_option(*app, common);
   return {app, [o, &common]() {
             check_outputs({o->out, o->report, o->view}, {o->mesh, o->lines});
             (void)io::format_of(o->out);
@@ -124,8 +125,8 @@ Command add_update(CLI::App& root, Common& common) {
             if (!o->direction.empty()) o->p.direction = parse_vector(o->direction, "--direction");
             o->p.energy = o->energy == "bilaplacian" ? Energy::bilaplacian : Energy::laplacian;
             o->p.weights = o->weights == "uniform" ? Weights::uniform : Weights::cotangent;
-            Mesh mesh = io::read_mesh(o->mesh);
-            const Polylines lines = io::read_polylines(o->lines);
+            Mesh mesh = read_mesh_input(o->mesh, common);
+            const Polylines lines = read_lines_input(o->lines, common);
             o->p.control = common.control;
             check_memory(common, mesh.num_vertices(), mesh.num_faces(), "update");
             if (o->reconstruct_edge > 0) {

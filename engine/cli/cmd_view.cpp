@@ -66,6 +66,7 @@ Command add_view(CLI::App& root, Common& common) {
       ->default_val(400000);
   app->add_option("--out", o->out, "Output page (.html)")->required();
   add_common_options(*app, common);
+  add_element_option(*app, common);
   return {app, [o, &common]() {
             std::vector<std::filesystem::path> inputs = {o->mesh, o->before, o->points, o->report_in};
             for (const auto& l : o->lines) inputs.emplace_back(l);
@@ -76,12 +77,12 @@ Command add_view(CLI::App& root, Common& common) {
                                  "when npm is installed), then configure and build again");
             const std::string ext = std::filesystem::path(o->out).extension().string();
             if (ext != ".html" && ext != ".htm") throw InvalidInput("--out " + o->out + ": the view is an HTML page: name it .html");
-            const Mesh after = io::read_mesh(o->mesh);
+            const Mesh after = read_mesh_input(o->mesh, common);
             Mesh before;
-            if (!o->before.empty()) before = io::read_mesh(o->before);
+            if (!o->before.empty()) before = read_mesh_input(o->before, common);
             std::vector<Polylines> lines;
             lines.reserve(o->lines.size());
-            for (const auto& l : o->lines) lines.push_back(io::read_polylines(l));
+            for (const auto& l : o->lines) lines.push_back(read_lines_input(l, common));
             PointSet points;
             if (!o->points.empty()) points = io::read_points(o->points);
             check_memory(common, after.num_vertices() + before.num_vertices(), after.num_faces() + before.num_faces(),

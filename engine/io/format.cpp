@@ -23,12 +23,13 @@ const char* format_name(Format format) noexcept {
     case Format::str: return "Surpac string";
     case Format::dtm: return "Surpac DTM";
     case Format::gmt: return "GMT multi-segment";
+    case Format::omf: return "OMF";
   }
   return "?";
 }
 
-constexpr const char* mesh_extensions = ".obj .ply .stl .off .ts .dxf .dtm";
-constexpr const char* polyline_extensions = ".obj .csv .pl .dxf .str .gmt .utm";
+constexpr const char* mesh_extensions = ".obj .ply .stl .off .ts .dxf .dtm .omf";
+constexpr const char* polyline_extensions = ".obj .csv .pl .dxf .str .gmt .utm .omf";
 
 [[noreturn]] void not_meshes(Format format, const std::string& name) {
   std::string hint = " (meshes: ";
@@ -91,6 +92,7 @@ Format format_of(const std::filesystem::path& path) {
   if (ext == ".str") return Format::str;
   if (ext == ".dtm") return Format::dtm;
   if (ext == ".gmt" || ext == ".utm") return Format::gmt;
+  if (ext == ".omf") return Format::omf;
   throw InvalidInput(path.string() + ": unknown file extension '" + ext + "' (meshes: " + mesh_extensions +
                      "; polylines: " + polyline_extensions + ")");
 }
@@ -103,7 +105,8 @@ bool holds_meshes(Format format) noexcept {
     case Format::off:
     case Format::ts:
     case Format::dxf:
-    case Format::dtm: return true;
+    case Format::dtm:
+    case Format::omf: return true;
     case Format::csv:
     case Format::pl:
     case Format::str:
@@ -119,7 +122,8 @@ bool holds_polylines(Format format) noexcept {
     case Format::pl:
     case Format::dxf:
     case Format::str:
-    case Format::gmt: return true;
+    case Format::gmt:
+    case Format::omf: return true;
     case Format::ply:
     case Format::stl:
     case Format::off:
@@ -130,9 +134,18 @@ bool holds_polylines(Format format) noexcept {
 }
 
 Mesh read_mesh_bytes(std::string_view bytes, Format format, const std::string& name) {
+  return read_mesh_bytes(bytes, format, name, ReadOptions{});
+}
+
+Polylines read_polylines_bytes(std::string_view bytes, Format format, const std::string& name) {
+  return read_polylines_bytes(bytes, format, name, ReadOptions{});
+}
+
+Mesh read_mesh_bytes(std::string_view bytes, Format format, const std::string& name, const ReadOptions& options) {
   if (bytes.empty()) detail::fail_file(name, "empty file");
   Mesh mesh;
   switch (format) {
+    case Format::omf: mesh = detail::omf_mesh(bytes, name, options); break;
     case Format::obj: mesh = detail::read_obj_mesh(bytes, name); break;
     case Format::ply: mesh = detail::read_ply_mesh(bytes, name); break;
     case Format::stl: mesh = detail::read_stl_mesh(bytes, name); break;
@@ -154,10 +167,12 @@ Mesh read_mesh_bytes(std::string_view bytes, Format format, const std::string& n
   return mesh;
 }
 
-Polylines read_polylines_bytes(std::string_view bytes, Format format, const std::string& name) {
+Polylines read_polylines_bytes(std::string_view bytes, Format format, const std::string& name,
+                               const ReadOptions& options) {
   if (bytes.empty()) detail::fail_file(name, "empty file");
   Polylines lines;
   switch (format) {
+    case Format::omf: lines = detail::omf_polylines(bytes, name, options); break;
     case Format::obj: lines = detail::read_obj_polylines(bytes, name); break;
     case Format::csv: lines = detail::read_csv_polylines(bytes, name); break;
     case Format::pl:
@@ -194,6 +209,16 @@ Mesh read_mesh(const std::filesystem::path& path) { return read_mesh_as(path, fo
 
 Polylines read_polylines(const std::filesystem::path& path) { return read_polylines_as(path, format_of(path)); }
 
+Mesh read_mesh(const std::filesystem::path& path, const ReadOptions& options) {
+  const Format format = format_of(path);
+  if (format == Format::dtm) return read_dtm_file(path);
+  return read_mesh_bytes(detail::read_file_bytes(path).view(), format, path.string(), options);
+}
+
+Polylines read_polylines(const std::filesystem::path& path, const ReadOptions& options) {
+  return read_polylines_bytes(detail::read_file_bytes(path).view(), format_of(path), path.string(), options);
+}
+
 void write_mesh(const Mesh& mesh, const std::filesystem::path& path, const WriteOptions& options) {
   const Format format = format_of(path);
   const std::string name = path.string();
@@ -212,6 +237,7 @@ void write_mesh(const Mesh& mesh, const std::filesystem::path& path, const Write
   }
   std::string bytes;
   switch (format) {
+    case Format::omf: bytes = detail::write_omf_mesh(mesh, stem_of(path), name); break;
     case Format::obj: bytes = detail::write_obj_mesh(mesh); break;
     case Format::ply:
     case Format::stl: break;
@@ -233,7 +259,7 @@ void write_mesh(const Mesh& mesh, const std::filesystem::path& path, const Write
   write_file_atomically(path, bytes);
 }
 
-void write_polylines(const Polylines& lines, const std::filesystem::path& path) {
+void write_polylines(const Polylines& lines, const std::filesystem::path& path, const WriteOptions& options) {
   const Format format = format_of(path);
   const std::string name = path.string();
   if (!holds_polylines(format)) {
@@ -241,8 +267,10 @@ void write_polylines(const Polylines& lines, const std::filesystem::path& path) 
                        " files hold meshes, not polylines (polylines: " + polyline_extensions + ")");
   }
   detail::validate_polylines_for_write(lines, name);
+  (void)options;
   std::string bytes;
   switch (format) {
+    case Format::omf: bytes = detail::write_omf_polylines(lines, stem_of(path), name); break;
     case Format::obj: bytes = detail::write_obj_polylines(lines); break;
     case Format::csv: bytes = detail::write_csv_polylines(lines); break;
     case Format::pl: bytes = detail::write_gocad_pline(lines, stem_of(path)); break;

@@ -74,6 +74,13 @@ std::string write_surpac_dtm(const Mesh& mesh, std::string_view str_file_name);
 Polylines read_gmt_polylines(std::string_view bytes, const std::string& name);
 std::string write_gmt_polylines(const Polylines& lines);
 
+// Open Mining Format (omf.cpp): the mesh or polylines read_mesh / read_polylines take from an
+// OMF file (see ReadOptions), and OMF 2 files of one surface or one line set named `element`.
+Mesh omf_mesh(std::string_view bytes, const std::string& name, const ReadOptions& options);
+Polylines omf_polylines(std::string_view bytes, const std::string& name, const ReadOptions& options);
+std::string write_omf_mesh(const Mesh& mesh, const std::string& element, const std::string& name);
+std::string write_omf_polylines(const Polylines& lines, const std::string& element, const std::string& name);
+
 /// A whole file in memory, read with one read(2) into an anonymous mapping. Move-only.
 class FileBytes {
  public:

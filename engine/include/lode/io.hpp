@@ -10,7 +10,10 @@
 #include <string>
 #include <string_view>
 
+#include <vector>
+
 #include "lode/mesh.hpp"
+#include "lode/points.hpp"
 
 namespace lode::io {
 
@@ -20,22 +23,48 @@ namespace lode::io {
 /// Polyline formats: .obj (l records), .csv (id,x,y,z); the mining formats .pl (GOCAD PLine),
 /// .dxf (3D and 2D POLYLINE, LWPOLYLINE), .str (Surpac string file) and .gmt / .utm (GMT
 /// multi-segment text). See engine/io/<format>.cpp for what each reader accepts.
+/// Interchange: .omf (Open Mining Format: OMF 2 read and write, OMF 1 read; surfaces as meshes,
+/// line sets as polylines), .vtp (VTK XML PolyData, read and write) and .vtu (VTK XML
+/// UnstructuredGrid, write).
 /// New formats are added at the end, so the values of the existing ones do not change.
-enum class Format { obj, ply, stl, off, csv, ts, pl, dxf, str, dtm, gmt };
+enum class Format { obj, ply, stl, off, csv, ts, pl, dxf, str, dtm, gmt, omf };
 
 /// The format named by a path's extension; throws InvalidInput for an unknown extension.
 /// .txt is not recognised (Surpac string files are often named so): use read_polylines_as.
 Format format_of(const std::filesystem::path& path);
 
-/// What a format is for: holds_meshes is true for obj ply stl off ts dxf dtm, holds_polylines
-/// for obj csv pl dxf str gmt (OBJ and DXF hold both). A caller choosing between read_mesh and
+/// What a format is for: holds_meshes is true for obj ply stl off ts dxf dtm omf vtp vtu,
+/// holds_polylines for obj csv pl dxf str gmt omf vtp vtu (OBJ, DXF, OMF and VTK hold both). A caller choosing between read_mesh and
 /// read_polylines by extension reads polylines when the format does not hold meshes.
 bool holds_meshes(Format format) noexcept;
 bool holds_polylines(Format format) noexcept;
 
+/// A named per-vertex (per-point) array written beside the geometry by the formats that carry
+/// one (.vtp, .vtu); the others refuse it.
+struct PointData {
+  std::string name;
+  std::vector<double> values;  ///< one per vertex
+};
+
 struct WriteOptions {
   /// Binary where the format has one (PLY little-endian, STL); ASCII otherwise or when false.
+  /// VTK: raw appended data when true, base64 appended data when false.
   bool binary = true;
+  /// Per-vertex arrays for .vtp / .vtu (InvalidInput for any other format, or a size that is not
+  /// the vertex count).
+  std::vector<PointData> point_data;
+};
+
+/// Options of a read, for the formats that hold several objects (OMF).
+struct ReadOptions {
+  /// OMF: the element to read, by name, or "#N" for a mesh: the N-th surface counting from 1
+  /// (for files whose surfaces have no names). Empty: a mesh is the file's only surface
+  /// (InvalidInput listing the surfaces when there are several); polylines are every line set
+  /// merged.
+  std::string element;
+  /// When set, receives one line per thing the read skipped (OMF elements of kinds Lode does not
+  /// use, attributes, textures). The library never prints: the caller shows them.
+  std::vector<std::string>* warnings = nullptr;
 };
 
 /// Reads a triangle mesh. Polygons are fan-triangulated (OBJ, OFF, PLY); STL and DXF vertices are
@@ -46,6 +75,7 @@ struct WriteOptions {
 /// point of the string file as a vertex, in order. A file of a polyline-only format (.csv .str .gmt
 /// .utm, and a .pl without TSurf objects) is refused with InvalidInput saying it holds polylines.
 Mesh read_mesh(const std::filesystem::path& path);
+Mesh read_mesh(const std::filesystem::path& path, const ReadOptions& options);
 /// Writes a mesh. "x.dtm" writes two files: x.str (the vertices, in order, as one segment of
 /// string 1) first, then x.dtm (the triangles); each is written atomically.
 void write_mesh(const Mesh& mesh, const std::filesystem::path& path, const WriteOptions& options = {});
@@ -57,7 +87,8 @@ void write_mesh(const Mesh& mesh, const std::filesystem::path& path, const Write
 /// segment), GMT segments (z = 0 where a line has only x y). In every text format a polyline whose
 /// last point repeats its first is closed and stored once.
 Polylines read_polylines(const std::filesystem::path& path);
-void write_polylines(const Polylines& lines, const std::filesystem::path& path);
+Polylines read_polylines(const std::filesystem::path& path, const ReadOptions& options);
+void write_polylines(const Polylines& lines, const std::filesystem::path& path, const WriteOptions& options = {});
 
 /// The same as read_mesh / read_polylines with the format given instead of taken from the
 /// extension: for files whose extension says nothing, such as a Surpac string file named .txt
@@ -71,6 +102,51 @@ Polylines read_polylines_as(const std::filesystem::path& path, Format format);
 /// use read_surpac_dtm_bytes.
 Mesh read_mesh_bytes(std::string_view bytes, Format format, const std::string& name);
 Polylines read_polylines_bytes(std::string_view bytes, Format format, const std::string& name);
+Mesh read_mesh_bytes(std::string_view bytes, Format format, const std::string& name, const ReadOptions& options);
+Polylines read_polylines_bytes(std::string_view bytes, Format format, const std::string& name,
+                               const ReadOptions& options);
+
+// ---- Open Mining Format projects ----
+
+struct OmfSurface {
+  std::string name, description;
+  Mesh mesh;  ///< world coordinates: stored values + project origin + element origin
+};
+struct OmfLineSet {
+  std::string name, description;
+  /// The segments chained: consecutive segments sharing an end continue a polyline, a segment
+  /// back to the polyline's first vertex closes it.
+  Polylines lines;
+};
+struct OmfPointSet {
+  std::string name, description;
+  PointSet points;
+};
+/// What Lode reads of an OMF file, and what it writes (write_omf uses name, description and the
+/// three element lists; the other fields are filled by the readers).
+struct OmfProject {
+  std::string name, description;
+  std::string version;  ///< the file's own: its ZIP comment (OMF 2) or header version (OMF 1)
+  std::string units;    ///< the project's units where the file says them ("" otherwise)
+  std::vector<OmfSurface> surfaces;
+  std::vector<OmfLineSet> line_sets;
+  std::vector<OmfPointSet> point_sets;
+  /// Every element, in file order (elements of a Composite as "Composite/child"), with its type
+  /// (Surface, LineSet, PointSet, GridSurface, BlockModel, ...).
+  std::vector<std::pair<std::string, std::string>> elements;
+  /// The elements not read ("name (type)"), and one warning per skipped element or attribute.
+  std::vector<std::string> skipped, warnings;
+};
+
+/// Reads an OMF 2 (ZIP) or OMF 1 (binary header + JSON) file, told apart by their first bytes.
+/// InvalidInput names the file and the element, member or column at fault; unsupported Parquet
+/// encodings and codecs are named.
+OmfProject read_omf(const std::filesystem::path& path);
+OmfProject read_omf_bytes(std::string_view bytes, const std::string& name);
+/// Writes OMF 2: float64 vertices, uint32 indices, Parquet arrays uncompressed, members stored,
+/// the ZIP comment "Open Mining Format 2.0"; deterministic bytes.
+void write_omf(const OmfProject& project, const std::filesystem::path& path);
+std::string write_omf_bytes(const OmfProject& project, const std::string& name);
 
 /// A Surpac DTM from the bytes of the .dtm and of its .str (point numbers in the DTM count the
 /// point records of the string file from 1, in order of appearance). Errors name `dtm_name` or
