@@ -39,6 +39,15 @@ add_test(NAME omf_python_check
                  ${CMAKE_CURRENT_BINARY_DIR}/omf_check)
 set_tests_properties(omf_python_check PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
 
+# ---- .vtp files Lode writes, opened by VTK's own reader (tests/vtk_check.py); skipped (77), never
+# passed, without Debian's python3-vtk9. vtk_test writes the files first.
+target_compile_definitions(vtk_test PRIVATE LODE_VTK_CHECK_DIR="${CMAKE_CURRENT_BINARY_DIR}/vtk_check")
+add_test(NAME vtk_reader_check
+         COMMAND sh -c "[ -x /usr/bin/python3 ] || exit 77; /usr/bin/python3 -c 'import vtk' 2>/dev/null || { echo 'skipped: no python3-vtk9'; exit 77; }; \"$1\" --gtest_filter=VtkCli.UpdateWritesTheDisplacementField >/dev/null && /usr/bin/python3 \"$2\" \"$3\""
+                 vtk_reader_check $<TARGET_FILE:vtk_test> ${CMAKE_CURRENT_SOURCE_DIR}/vtk_check.py
+                 ${CMAKE_CURRENT_BINARY_DIR}/vtk_check)
+set_tests_properties(vtk_reader_check PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+
 # ---- the C API, compiled as C (tests/c_api_test.c), linked against the C++ engine ----
 enable_language(C)
 find_package(Threads REQUIRED)

@@ -63,6 +63,7 @@ Command add_update(CLI::App& root, Common& common) {
     std::string mesh, lines, out, report, view, direction, energy = "laplacian", weights = "cotangent";
     UpdateParams p;
     double reconstruct_edge = 0;
+    bool displacement_field = false;
   };
   auto o = std::make_shared<Opts>();
   app->add_option("--mesh", o->mesh, "Input orebody mesh (.obj .ply .stl .off)")->required();
@@ -70,6 +71,9 @@ Command add_update(CLI::App& root, Common& common) {
   app->add_option("--out", o->out, "Output mesh; format from its extension")->required();
   app->add_option("--report", o->report, "Write the JSON report here");
   add_view_option(*app, o->view);
+  app->add_flag("--displacement-field", o->displacement_field,
+                "Write each output vertex's signed displacement from the input surface (model units, positive "
+                "outward) as the point-data array 'displacement' (needs a .vtp or .vtu --out)");
   app->add_option("--sample", o->p.sample_interval, "Sample interval d_sam in model units (0: mean edge length)")
       ->default_val(0.0);
   app->add_option("--simplify-tolerance", o->p.simplify_tolerance,
@@ -120,7 +124,9 @@ Command add_update(CLI::App& root, Common& common) {
   add_element_option(*app, common);
   return {app, [o, &common]() {
             check_outputs({o->out, o->report, o->view}, {o->mesh, o->lines});
-            (void)io::format_of(o->out);
+            const io::Format out_format = io::format_of(o->out);
+            if (o->displacement_field && out_format != io::Format::vtp && out_format != io::Format::vtu)
+              throw InvalidInput("--displacement-field needs a VTK output (.vtp or .vtu), not " + o->out);
             check_view_output(o->view);
             if (!o->direction.empty()) o->p.direction = parse_vector(o->direction, "--direction");
             o->p.energy = o->energy == "bilaplacian" ? Energy::bilaplacian : Energy::laplacian;
@@ -140,7 +146,7 @@ Command add_update(CLI::App& root, Common& common) {
               mesh = std::move(rr.mesh);
             }
             Mesh input;  // the ghost of the view: the mesh as read (or as reconstructed)
-            if (!o->view.empty()) input = mesh;
+            if (!o->view.empty() || o->displacement_field) input = mesh;
             UpdateResult r = update(std::move(mesh), lines, o->p);
             if (common.control.cancel && common.control.cancel->load()) throw Cancelled("update: interrupted");
             Json j;
@@ -155,7 +161,9 @@ Command add_update(CLI::App& root, Common& common) {
                                 j.dump(), std::filesystem::path(o->mesh).filename().string() + " -> " +
                                               std::filesystem::path(o->out).filename().string()},
                                common);
-            io::write_mesh(r.mesh, o->out);
+            io::WriteOptions w;
+            if (o->displacement_field) w.point_data.push_back({"displacement", signed_displacement(input, r.mesh)});
+            io::write_mesh(r.mesh, o->out, w);
             if (!o->report.empty()) write_report(o->report, j);
             if (!o->view.empty()) {
               io::write_file_atomically(o->view, page);

@@ -24,12 +24,25 @@ const char* format_name(Format format) noexcept {
     case Format::dtm: return "Surpac DTM";
     case Format::gmt: return "GMT multi-segment";
     case Format::omf: return "OMF";
+    case Format::vtp: return "VTK PolyData";
+    case Format::vtu: return "VTK UnstructuredGrid";
   }
   return "?";
 }
 
-constexpr const char* mesh_extensions = ".obj .ply .stl .off .ts .dxf .dtm .omf";
-constexpr const char* polyline_extensions = ".obj .csv .pl .dxf .str .gmt .utm .omf";
+constexpr const char* mesh_extensions = ".obj .ply .stl .off .ts .dxf .dtm .omf .vtp .vtu";
+constexpr const char* polyline_extensions = ".obj .csv .pl .dxf .str .gmt .utm .omf .vtp .vtu";
+
+// Only the VTK formats carry per-vertex arrays.
+void check_no_point_data(Format format, const WriteOptions& options, const std::string& name) {
+  if (!options.point_data.empty() && format != Format::vtp && format != Format::vtu)
+    throw InvalidInput("cannot write " + name + ": point data (" + options.point_data[0].name +
+                       ") needs a VTK output (.vtp or .vtu)");
+}
+
+[[noreturn]] void vtu_not_read(const std::string& name) {
+  detail::fail_file(name, "Lode writes .vtu but reads only .vtp (VTK PolyData)");
+}
 
 [[noreturn]] void not_meshes(Format format, const std::string& name) {
   std::string hint = " (meshes: ";
@@ -93,6 +106,8 @@ Format format_of(const std::filesystem::path& path) {
   if (ext == ".dtm") return Format::dtm;
   if (ext == ".gmt" || ext == ".utm") return Format::gmt;
   if (ext == ".omf") return Format::omf;
+  if (ext == ".vtp") return Format::vtp;
+  if (ext == ".vtu") return Format::vtu;
   throw InvalidInput(path.string() + ": unknown file extension '" + ext + "' (meshes: " + mesh_extensions +
                      "; polylines: " + polyline_extensions + ")");
 }
@@ -106,7 +121,9 @@ bool holds_meshes(Format format) noexcept {
     case Format::ts:
     case Format::dxf:
     case Format::dtm:
-    case Format::omf: return true;
+    case Format::omf:
+    case Format::vtp:
+    case Format::vtu: return true;
     case Format::csv:
     case Format::pl:
     case Format::str:
@@ -123,7 +140,9 @@ bool holds_polylines(Format format) noexcept {
     case Format::dxf:
     case Format::str:
     case Format::gmt:
-    case Format::omf: return true;
+    case Format::omf:
+    case Format::vtp:
+    case Format::vtu: return true;
     case Format::ply:
     case Format::stl:
     case Format::off:
@@ -146,6 +165,8 @@ Mesh read_mesh_bytes(std::string_view bytes, Format format, const std::string& n
   Mesh mesh;
   switch (format) {
     case Format::omf: mesh = detail::omf_mesh(bytes, name, options); break;
+    case Format::vtp: mesh = detail::read_vtp_mesh(bytes, name); break;
+    case Format::vtu: vtu_not_read(name);
     case Format::obj: mesh = detail::read_obj_mesh(bytes, name); break;
     case Format::ply: mesh = detail::read_ply_mesh(bytes, name); break;
     case Format::stl: mesh = detail::read_stl_mesh(bytes, name); break;
@@ -173,6 +194,8 @@ Polylines read_polylines_bytes(std::string_view bytes, Format format, const std:
   Polylines lines;
   switch (format) {
     case Format::omf: lines = detail::omf_polylines(bytes, name, options); break;
+    case Format::vtp: lines = detail::read_vtp_polylines(bytes, name); break;
+    case Format::vtu: vtu_not_read(name);
     case Format::obj: lines = detail::read_obj_polylines(bytes, name); break;
     case Format::csv: lines = detail::read_csv_polylines(bytes, name); break;
     case Format::pl:
@@ -227,6 +250,7 @@ void write_mesh(const Mesh& mesh, const std::filesystem::path& path, const Write
                        mesh_extensions + ")");
   }
   detail::validate_mesh_for_write(mesh, name);
+  check_no_point_data(format, options, name);
   // The formats of large binary meshes stream to the file; the others are built in memory.
   if (format == Format::ply || format == Format::stl) {
     AtomicFileWriter out(path);
@@ -238,6 +262,8 @@ void write_mesh(const Mesh& mesh, const std::filesystem::path& path, const Write
   std::string bytes;
   switch (format) {
     case Format::omf: bytes = detail::write_omf_mesh(mesh, stem_of(path), name); break;
+    case Format::vtp:
+    case Format::vtu: bytes = detail::write_vtk_mesh(mesh, format == Format::vtu, options, name); break;
     case Format::obj: bytes = detail::write_obj_mesh(mesh); break;
     case Format::ply:
     case Format::stl: break;
@@ -267,10 +293,12 @@ void write_polylines(const Polylines& lines, const std::filesystem::path& path, 
                        " files hold meshes, not polylines (polylines: " + polyline_extensions + ")");
   }
   detail::validate_polylines_for_write(lines, name);
-  (void)options;
+  check_no_point_data(format, options, name);
   std::string bytes;
   switch (format) {
     case Format::omf: bytes = detail::write_omf_polylines(lines, stem_of(path), name); break;
+    case Format::vtp:
+    case Format::vtu: bytes = detail::write_vtk_polylines(lines, format == Format::vtu, options, name); break;
     case Format::obj: bytes = detail::write_obj_polylines(lines); break;
     case Format::csv: bytes = detail::write_csv_polylines(lines); break;
     case Format::pl: bytes = detail::write_gocad_pline(lines, stem_of(path)); break;

@@ -81,6 +81,14 @@ Polylines omf_polylines(std::string_view bytes, const std::string& name, const R
 std::string write_omf_mesh(const Mesh& mesh, const std::string& element, const std::string& name);
 std::string write_omf_polylines(const Polylines& lines, const std::string& element, const std::string& name);
 
+// VTK XML (vtk.cpp): .vtp (PolyData) read and write, .vtu (UnstructuredGrid) write; point data
+// from WriteOptions::point_data.
+std::string write_vtk_mesh(const Mesh& mesh, bool unstructured, const WriteOptions& options, const std::string& name);
+std::string write_vtk_polylines(const Polylines& lines, bool unstructured, const WriteOptions& options,
+                                const std::string& name);
+Mesh read_vtp_mesh(std::string_view bytes, const std::string& name);
+Polylines read_vtp_polylines(std::string_view bytes, const std::string& name);
+
 /// A whole file in memory, read with one read(2) into an anonymous mapping. Move-only.
 class FileBytes {
  public:

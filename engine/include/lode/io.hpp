@@ -27,7 +27,7 @@ namespace lode::io {
 /// line sets as polylines), .vtp (VTK XML PolyData, read and write) and .vtu (VTK XML
 /// UnstructuredGrid, write).
 /// New formats are added at the end, so the values of the existing ones do not change.
-enum class Format { obj, ply, stl, off, csv, ts, pl, dxf, str, dtm, gmt, omf };
+enum class Format { obj, ply, stl, off, csv, ts, pl, dxf, str, dtm, gmt, omf, vtp, vtu };
 
 /// The format named by a path's extension; throws InvalidInput for an unknown extension.
 /// .txt is not recognised (Surpac string files are often named so): use read_polylines_as.
