@@ -83,6 +83,9 @@ case "$NAME" in
   check) LIMITS=(-max_len=2048) ;;
   update) LIMITS=(-max_len=512) ;;
   dtm) LIMITS=(-max_len=32768 -malloc_limit_mb=1) ;;
+  # Compressed formats: a 16 KB OMF may legitimately inflate to megabytes (the readers bound it at
+  # 256 values per stored byte), so their limit is what that bound allows, not 1 MB.
+  omf|omf1|parquet) LIMITS=(-max_len=16384 -malloc_limit_mb=64) ;;
   *) LIMITS=(-max_len=16384 -malloc_limit_mb=1) ;;
 esac
 

@@ -35,6 +35,8 @@ const std::vector<std::pair<std::string, Target>>& targets() {
       {"dtm", lode::fuzz::run_dtm},       {"gmt", lode::fuzz::run_gmt},
       {"points", lode::fuzz::run_points}, {"preprocess", lode::fuzz::run_preprocess},
       {"check", lode::fuzz::run_check},   {"update", lode::fuzz::run_update},
+      {"omf", lode::fuzz::run_omf},       {"omf1", lode::fuzz::run_omf1},
+      {"parquet", lode::fuzz::run_parquet}, {"vtp", lode::fuzz::run_vtp},
   };
   return t;
 }
@@ -97,6 +99,8 @@ std::vector<std::string> harnesses_for(const fs::path& p) {
   if (ext == ".str") return {"str"};
   if (ext == ".dtm") return {"dtm"};
   if (ext == ".csv") return {"csv", "points"};
+  if (ext == ".omf") return {"omf", "omf1"};
+  if (ext == ".vtp") return {"vtp"};
   if (p.filename() == "surpac_strings.txt") return {"str"};  // a Surpac string file despite its name
   return {};
 }

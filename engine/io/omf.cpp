@@ -25,7 +25,10 @@ namespace {
 
 using Json = nlohmann::json;
 
-constexpr std::size_t kMaxIndexBytes = std::size_t{256} << 20;
+// Decompression-bomb bounds: an array member may decode to at most kValuesPerByte values per byte
+// it holds (plain float64 holds 1/8; GZIP'd or dictionary-encoded real data stays far below the
+// bound), the index to kValuesPerByte bytes per compressed byte plus 1 MiB.
+constexpr std::size_t kValuesPerByte = 256;
 
 std::string str_or(const Json& j, const char* key) {
   if (!j.is_object()) return {};
@@ -114,7 +117,8 @@ class Omf2Reader {
   OmfProject read() {
     const auto it = members_.find("index.json.gz");
     if (it == members_.end()) fail_file(name_, "an OMF 2 archive without index.json.gz");
-    const std::string text = inflate_stream(it->second, true, kMaxIndexBytes, name_ + ": index.json.gz");
+    const std::string text =
+        inflate_stream(it->second, true, kValuesPerByte * it->second.size() + (std::size_t{1} << 20), name_ + ": index.json.gz");
     const Json root = Json::parse(text, nullptr, false);
     if (root.is_discarded() || !root.is_object()) fail_file(name_, "index.json.gz is not a JSON object");
     project_.name = str_or(root, "name");
@@ -201,8 +205,7 @@ class Omf2Reader {
     const auto m = members_.find(file);
     if (m == members_.end()) fail_file(where, std::string(key) + ": the archive has no member " + quote(file));
     const uint64_t items = n->get<uint64_t>();
-    // More values than 1024 per byte of the member would be a decompression bomb.
-    const std::size_t limit = 1024 * m->second.size() + 4096;
+    const std::size_t limit = kValuesPerByte * m->second.size() + 4096;
     if (items > limit) fail_file(where, std::string(key) + ": item_count " + std::to_string(items) + " beyond what " + file + " can hold");
     std::vector<ParquetColumn> cols = read_parquet(m->second, static_cast<std::size_t>(items), where + ": " + file);
     for (const ParquetColumn& c : cols) {
@@ -375,7 +378,7 @@ class Omf1Reader {
     if (s > b_.size() || n > b_.size() - s) fail_file(where, std::string(key) + ": array bytes outside the file");
     dtype = str_or(*spec, "dtype");
     return inflate_stream(b_.substr(static_cast<std::size_t>(s), static_cast<std::size_t>(n)), false,
-                          1024 * static_cast<std::size_t>(n) + 4096, where + ": " + key);
+                          kValuesPerByte * static_cast<std::size_t>(n) + 4096, where + ": " + key);
   }
 
   void vectors(const Json& g, const char* key, const std::string& where, std::vector<double>& x, std::vector<double>& y,

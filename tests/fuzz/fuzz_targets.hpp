@@ -11,6 +11,12 @@
 //                                 whichever the format holds; OBJ both)
 //   gocad                         TSurf (read_mesh_bytes ts) and PLine (read_polylines_bytes pl)
 //   dxf                           DXF mesh and DXF polylines, both on the same bytes
+//   omf                           read_omf_bytes (OMF 2: ZIP + gzip JSON + Parquet; OMF 1 when the
+//                                 bytes start with its magic), then the mesh and polyline readers
+//   omf1                          the same with the first 4 bytes replaced by OMF 1's magic, so
+//                                 every input reaches the OMF 1 reader (header, JSON, zlib arrays)
+//   parquet                       the Parquet reader alone (engine/io/parquet.cpp)
+//   vtp                           VTK PolyData mesh and polylines, both on the same bytes
 //   dtm                           read_surpac_dtm_bytes: the .dtm bytes, a NUL byte, the .str bytes
 //   points                        read_points_bytes; first byte odd: OBJ, even: CSV; rest the file
 //   preprocess                    kernels::preprocess_polylines on polylines decoded from the bytes
@@ -28,6 +34,7 @@
 #include <string>
 #include <string_view>
 
+#include "engine/io/omf_detail.hpp"
 #include "kernels/polyline/preprocess.hpp"
 #include "lode/check.hpp"
 #include "lode/error.hpp"
@@ -112,6 +119,40 @@ inline void run_gocad(std::string_view b) {
 inline void run_dxf(std::string_view b) {
   read_mesh_as(b, io::Format::dxf);
   read_polylines_as(b, io::Format::dxf);
+}
+
+inline void run_omf(std::string_view b) {
+  io::OmfProject p;
+  try {
+    p = io::read_omf_bytes(b, "fuzz.omf");
+  } catch (const Error&) {
+    return;
+  }
+  for (const io::OmfSurface& s : p.surfaces) expect_valid_mesh(s.mesh);
+  for (const io::OmfLineSet& l : p.line_sets) expect_valid_polylines(l.lines);
+  for (const io::OmfPointSet& s : p.point_sets) {
+    expect(s.points.y.size() == s.points.x.size() && s.points.z.size() == s.points.x.size(), "omf: point set sizes");
+    for (std::size_t i = 0; i < s.points.size(); ++i)
+      expect(std::isfinite(s.points.x[i]) && std::isfinite(s.points.y[i]) && std::isfinite(s.points.z[i]), "omf: non-finite point");
+  }
+  read_mesh_as(b, io::Format::omf);
+  read_polylines_as(b, io::Format::omf);
+}
+inline void run_omf1(std::string_view b) {
+  std::string in = "\x84\x83\x82\x81";
+  if (b.size() > 4) in.append(b.substr(4));
+  run_omf(in);
+}
+inline void run_parquet(std::string_view b) {
+  try {
+    const auto cols = io::detail::read_parquet(b, 1 << 16, "fuzz.parquet");
+    for (const auto& c : cols) expect(c.floating ? c.integer.empty() : c.real.empty(), "parquet: both value kinds");
+  } catch (const Error&) {
+  }
+}
+inline void run_vtp(std::string_view b) {
+  read_mesh_as(b, io::Format::vtp);
+  read_polylines_as(b, io::Format::vtp);
 }
 
 inline void run_dtm(std::string_view b) {
