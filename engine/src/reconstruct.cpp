@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "engine/src/mesh_view.hpp"
+#include "engine/src/reconstruct_cleanup.hpp"
 #include "engine/src/stage_clock.hpp"
 #include "kernels/core/huge_page_allocator.hpp"
 #include "kernels/core/parallel.hpp"
@@ -278,6 +279,28 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     }
   }
   const SegmentGrid segments(seg_a, seg_b, 2 * p.edge);
+  const double on_line = 1e-7 * diag;  // a vertex this close to a feature segment is on it (the snap placed it)
+  rec::CleanupParams cleanup;
+  cleanup.l_rec = p.edge;
+  cleanup.on_line = on_line;
+
+  // 2b. The snap leaves needles and caps along the chains (vertices split onto a line a hair
+  // from where the level set had them): repaired before relaxation, so the relaxation evens
+  // out what the collapses leave.
+  {
+    const auto t_clean = Clock::now();
+    CornerTable ct = build_corner_table(m.tri, m.num_vertices());
+    EditMesh em{m.x, m.y, m.z, m.tri, ct};
+    std::vector<uint8_t> kind = rec::vertex_kinds(em, segments, on_line, {}), dead, moved_here;
+    const rec::CleanupStats cs = rec::remove_needles(em, kind, dead, moved_here, segments, {}, cleanup);
+    rep.needle_flips += cs.flips, rep.needle_collapses += cs.collapses, rep.needle_moves += cs.moves;
+    std::vector<uint32_t> gone;
+    for (uint32_t v = 0; v < dead.size(); ++v)
+      if (dead[v]) gone.push_back(v);
+    if (!gone.empty()) (void)compact_vertices(em, gone, 0);
+    locked.assign(m.num_vertices(), 0);
+    rep.timings_s.emplace_back("cleanup.snapped", since(t_clean));
+  }
 
   // 3. Remesh: tangential relaxation with projection back onto the input, and flips toward
   // valence 6, features locked.
@@ -293,7 +316,6 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     CornerTable ct = build_corner_table(m.tri, m.num_vertices());
     // Lock feature vertices: every vertex within 1e-9 of a snapped feature segment, found as
     // those the snap placed exactly (their distance to the input's feature edges is ~0).
-    const double on_line = 1e-7 * diag;
     if (segments.size() > 0)
       for (std::size_t v = 0; v < m.num_vertices(); ++v)
         if (segments.distance({m.x[v], m.y[v], m.z[v]}, on_line) <= on_line) locked[v] = 1;
@@ -387,7 +409,8 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
       }
     }
     EditMesh em{m.x, m.y, m.z, m.tri, ct};
-    const std::vector<double> x0 = m.x, y0 = m.y, z0 = m.z;  // the level set's own positions
+    std::vector<double> x0 = m.x, y0 = m.y, z0 = m.z;  // the level set's own positions
+    std::vector<uint8_t> has_x0(x0.size(), 1);            // (0 for a vertex the remesh made)
     // Each pass's smoothed positions and projections, kept across passes and on huge pages
     // (~90 MB at 1M faces, whose first touch in 4 KiB pages took ~0.1 s).
     HugeDoubles nx(free.size()), ny(free.size()), nz(free.size());
@@ -601,10 +624,44 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
       seeds.erase(std::unique(seeds.begin(), seeds.end()), seeds.end());
       const KRing around = k_ring(ct, m.tri, seeds, static_cast<uint32_t>(round));
       for (uint32_t v : around.vertices)
-        if (v < x0.size() && !locked[v])
+        if (v < x0.size() && has_x0[v] && !locked[v])
           m.x[v] = x0[v], m.y[v] = y0[v], m.z[v] = z0[v], on_face[v] = kNoFace, ++rep.vertices_restored;
     }
     repair_s = since(t0);
+    // Relaxation cannot move chain vertices: the needles and caps left beside the chains (and
+    // any the passes made) are repaired again, then the collapsed vertices compacted away (the
+    // per-vertex arrays follow). Every repair is tested exactly for crossings first, so this
+    // keeps a surface the rounds above left free of them free.
+    t0 = Clock::now();
+    {
+      std::vector<uint8_t> kind = rec::vertex_kinds(em, segments, on_line, {}), dead, moved_here;
+      const rec::CleanupStats cs = rec::remove_needles(em, kind, dead, moved_here, segments, {}, cleanup);
+      rep.needle_flips += cs.flips, rep.needle_collapses += cs.collapses, rep.needle_moves += cs.moves;
+      // A vertex moved in its fan's plane is off the face it was projected onto.
+      for (uint32_t v = 0; v < moved_here.size(); ++v)
+        if (moved_here[v]) on_face[v] = kNoFace;
+      std::vector<uint32_t> gone;
+      for (uint32_t v = 0; v < dead.size(); ++v)
+        if (dead[v]) gone.push_back(v);
+      if (!gone.empty()) {
+        const std::size_t n_before = m.num_vertices();
+        const std::vector<uint32_t> remap = compact_vertices(em, gone, 0);
+        std::vector<uint32_t> of(m.num_vertices());
+        std::vector<uint8_t> lk(m.num_vertices());
+        std::vector<double> ax(m.num_vertices()), ay(m.num_vertices()), az(m.num_vertices());
+        std::vector<uint8_t> has(m.num_vertices(), 0);
+        for (std::size_t v = 0; v < n_before; ++v) {
+          const uint32_t nvid = remap[v];
+          if (nvid == kNoVertex) continue;
+          of[nvid] = on_face[v], lk[nvid] = locked[v];
+          if (v < x0.size()) ax[nvid] = x0[v], ay[nvid] = y0[v], az[nvid] = z0[v], has[nvid] = 1;
+        }
+        on_face = std::move(of), locked = std::move(lk);
+        x0 = std::move(ax), y0 = std::move(ay), z0 = std::move(az), has_x0 = std::move(has);
+      }
+    }
+    ovc = build_vertex_corners(m.tri, m.num_vertices());
+    rep.timings_s.emplace_back("remesh.cleanup", since(t0));
     rep.timings_s.emplace_back("remesh.flips", flips_s);
     rep.timings_s.emplace_back("remesh.smooth", smooth_s);
     rep.timings_s.emplace_back("remesh.project", project_s);
@@ -717,14 +774,68 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     // full check (components, loops, duplicates, area: ~0.1 s at 1M faces) is not reported
     // here. The remesh's last pass already searched the whole output for intersecting pairs
     // and found none, and nothing moved since: that search is not repeated (~0.2 s at 1M).
-    const CornerTable oct = build_corner_table(m.tri, ovc);
+    CornerTable oct = build_corner_table(m.tri, ovc);
     rep.closed = m.num_faces() > 0 && std::none_of(oct.edge_status.begin(), oct.edge_status.end(),
                                                    [](EdgeStatus e) { return e == EdgeStatus::border; });
     rep.manifold = std::none_of(oct.edge_status.begin(), oct.edge_status.end(),
                                 [](EdgeStatus e) { return e == EdgeStatus::non_manifold; }) &&
                    non_manifold_vertices(m.tri, ovc).empty();
-    rep.volume_after = orient_consistently(view(m), oct, ovc).volume;
+    const Orientation oo = orient_consistently(view(m), oct, ovc);
+    rep.volume_after = oo.volume;
     rep.self_intersecting_pairs = found_self_intersection_free ? 0 : self_intersections(view(m), {.vertex_corners = &ovc}).size();
+    rep.timings_s.emplace_back("report.topology", since(t_rep)), t_rep = Clock::now();
+    // Angle histogram, needles and the edge-length spread away from features. Serial, in face
+    // order (the same counts whatever the thread count); a cosine per corner, one acos per face.
+    {
+      EditMesh om{m.x, m.y, m.z, m.tri, oct};
+      const std::vector<uint8_t> kind = rec::vertex_kinds(om, segments, on_line, {});
+      std::size_t under20 = 0, free_edges = 0, in_range = 0;
+      rep.edge_free_min = INFINITY, rep.edge_free_max = 0;
+      for (std::size_t f = 0; f < m.num_faces(); ++f) {
+        double best_cos = -2;
+        int at = 0;
+        bool collinear = false;
+        for (int k = 0; k < 3; ++k) {
+          const uint32_t a = m.tri[3 * f + k], b = m.tri[3 * f + (k + 1) % 3], c = m.tri[3 * f + (k + 2) % 3];
+          const double ux = m.x[b] - m.x[a], uy = m.y[b] - m.y[a], uz = m.z[b] - m.z[a];
+          const double vx = m.x[c] - m.x[a], vy = m.y[c] - m.y[a], vz = m.z[c] - m.z[a];
+          const double lu = std::sqrt(ux * ux + uy * uy + uz * uz), lv = std::sqrt(vx * vx + vy * vy + vz * vz);
+          if (lu == 0 || lv == 0) collinear = true;
+          const double cs = lu > 0 && lv > 0 ? (ux * vx + uy * vy + uz * vz) / (lu * lv) : 1;
+          if (cs > best_cos) best_cos = cs, at = k;
+          // Edge a-b, counted once per face side; free when neither end lies on a feature.
+          if (kind[a] == rec::kFree && kind[b] == rec::kFree) {
+            ++free_edges;
+            rep.edge_free_min = std::min(rep.edge_free_min, lu), rep.edge_free_max = std::max(rep.edge_free_max, lu);
+            if (lu >= 0.5 * p.edge && lu <= 1.6 * p.edge) ++in_range;
+          }
+        }
+        const double ang = std::acos(std::clamp(best_cos, -1.0, 1.0)) * 180 / std::numbers::pi;
+        std::size_t bin = 0;
+        while (bin + 1 < rep.angle_histogram.size() && ang >= ReconstructReport::kAngleBins[bin + 1]) ++bin;
+        ++rep.angle_histogram[bin];
+        if (ang < 20) ++under20;
+        if (ang < 5) {
+          ++rep.faces_under_5;
+          if (kind[m.tri[3 * f + at]] == rec::kFixed) ++rep.faces_under_5_at_fixed;
+        }
+        if (collinear || ang < 1e-3) ++rep.degenerate_faces;
+      }
+      if (free_edges == 0) rep.edge_free_min = 0;
+      rep.share_min_angle_20 = m.num_faces() ? 1.0 - static_cast<double>(under20) / static_cast<double>(m.num_faces()) : 0;
+      rep.share_edges_in_range = free_edges ? static_cast<double>(in_range) / static_cast<double>(free_edges) : 1;
+    }
+    rep.timings_s.emplace_back("report.quality", since(t_rep));
+    // What is left, named: the CLI exits 1 on any of it.
+    std::string d;
+    auto add = [&](const std::string& what) { d += (d.empty() ? "" : ", ") + what; };
+    if (!rep.closed) add("open (border edges)");
+    if (!rep.manifold) add("non-manifold");
+    if (oo.flipped_faces != 0 || oo.conflicts != 0 || !(rep.volume_after > 0)) add("not oriented outward");
+    if (rep.self_intersecting_pairs) add(std::to_string(rep.self_intersecting_pairs) + " self-intersecting face pairs");
+    if (rep.degenerate_faces) add(std::to_string(rep.degenerate_faces) + " degenerate faces");
+    rep.defects = d;
+    rep.valid = d.empty();
   }
   rep.output_vertices = m.num_vertices();
   rep.output_faces = m.num_faces();

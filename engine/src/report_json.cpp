@@ -243,7 +243,24 @@ Json reconstruct_report_json(const ReconstructReport& r) {
   j["volume_after"] = r.volume_after;
   j["min_angle_deg"] = r.min_angle_deg;
   j["edge_length"] = {{"min", r.edge_min}, {"mean", r.edge_mean}, {"max", r.edge_max}, {"stddev", r.edge_stddev}};
-  j["output_valid"] = {{"closed", r.closed}, {"manifold", r.manifold}, {"self_intersecting_pairs", r.self_intersecting_pairs}};
+  j["output_valid"] = {{"closed", r.closed}, {"manifold", r.manifold}, {"self_intersecting_pairs", r.self_intersecting_pairs},
+                       {"degenerate_faces", r.degenerate_faces}, {"valid", r.valid}, {"defects", r.defects}};
+  {
+    Json h = Json::array();
+    for (std::size_t i = 0; i < r.angle_histogram.size(); ++i)
+      h.push_back({{"from_deg", ReconstructReport::kAngleBins[i]},
+                   {"to_deg", i + 1 < r.angle_histogram.size() ? ReconstructReport::kAngleBins[i + 1] : 60.0},
+                   {"faces", r.angle_histogram[i]}});
+    j["quality"] = {{"min_angle_histogram", h},
+                    {"share_min_angle_20", r.share_min_angle_20},
+                    {"faces_under_5", r.faces_under_5},
+                    {"faces_under_5_at_fixed", r.faces_under_5_at_fixed},
+                    {"needle_flips", r.needle_flips},
+                    {"needle_collapses", r.needle_collapses},
+                    {"needle_moves", r.needle_moves},
+                    {"edges_away_from_features", {{"min", r.edge_free_min}, {"max", r.edge_free_max},
+                                                  {"share_within_0.5_1.6_l_rec", r.share_edges_in_range}}}};
+  }
   j["timings_s"] = timings_json(r.timings_s);
   return j;
 }

@@ -8,6 +8,7 @@
 // back onto the input surface.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <string>
 
@@ -34,6 +35,8 @@ struct ReconstructReport {
   std::size_t feature_edges = 0, feature_lines = 0, feature_corners = 0;
   std::size_t features_snapped = 0, features_left = 0;
   std::size_t edges_flipped = 0;
+  /// Repairs of triangles under 20 degrees: flips, edge collapses, free vertices moved in their fan's plane.
+  std::size_t needle_flips = 0, needle_collapses = 0, needle_moves = 0;
   std::size_t vertices_restored = 0;  ///< relaxed vertices put back where the level set had them (undoing crossings)
   double hausdorff = 0;              ///< two-sided, sampled (vertices and face centroids)
   double hausdorff_input_to_output = 0, hausdorff_output_to_input = 0;
@@ -42,8 +45,22 @@ struct ReconstructReport {
   double volume_before = 0, volume_after = 0;
   double min_angle_deg = 0;
   double edge_min = 0, edge_mean = 0, edge_max = 0, edge_stddev = 0;
+  /// Faces by their smallest angle: counts in [0,1), [1,5), [5,10), [10,15), [15,20), [20,30),
+  /// [30,40), [40,50), [50,60] degrees (kAngleBins holds the lower bounds).
+  static constexpr std::array<double, 9> kAngleBins{0, 1, 5, 10, 15, 20, 30, 40, 50};
+  std::array<std::size_t, 9> angle_histogram{};
+  double share_min_angle_20 = 0;       ///< share of the faces with every angle >= 20 degrees
+  std::size_t faces_under_5 = 0;       ///< faces with an angle under 5 degrees
+  std::size_t faces_under_5_at_fixed = 0;  ///< of those, faces whose smallest angle is at a kept corner or apex
+  /// Faces whose smallest angle is under 1e-3 degrees (or exactly collinear): counted as defects.
+  std::size_t degenerate_faces = 0;
+  /// Edges with neither end on a feature: their length range and the share within [0.5, 1.6] l_rec.
+  double edge_free_min = 0, edge_free_max = 0, share_edges_in_range = 0;
   bool closed = false, manifold = false;
   std::size_t self_intersecting_pairs = 0;
+  /// Closed, manifold, no self-intersecting pair and no degenerate face.
+  bool valid = false;
+  std::string defects;  ///< what is left when not valid (empty when valid)
   Timings timings_s;
 };
 
