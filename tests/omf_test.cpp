@@ -408,3 +408,50 @@ TEST(OmfCli, ConvertElementAndExitCodes) {
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(io::read_polylines(dir / "outline.omf"), io::read_polylines(dir / "outline.csv"));
 }
+
+// ---- units: what the file says (GOCAD AXIS_UNIT, OMF units), --units, into reports and views ----
+
+TEST(Units, FromTheFileIntoReportsAndTheView) {
+  test::TempDir dir;
+  EXPECT_EQ(io::normalise_length_unit("Metres"), "m");
+  EXPECT_EQ(io::normalise_length_unit("\"ft\""), "ft");
+  EXPECT_EQ(io::normalise_length_unit("furlong"), "");
+  // GOCAD: the first AXIS_UNIT.
+  const Mesh box = test::make_box(0, 0, 0, 10, 10, 10);
+  io::write_mesh(box, dir / "box.ts");
+  EXPECT_EQ(io::length_unit_of(dir / "box.ts"), "m");  // Lode's writer says metres
+  std::string ts = read_all(dir / "box.ts");
+  const std::size_t at = ts.find("AXIS_UNIT");
+  ASSERT_NE(at, std::string::npos);
+  ts.replace(at, ts.find('\n', at) - at, "AXIS_UNIT \"ft\" \"ft\" \"ft\"");
+  write_all(dir / "feet.ts", ts);
+  EXPECT_EQ(io::length_unit_of(dir / "feet.ts"), "ft");
+  EXPECT_EQ(io::length_unit_of(dir / "box.ply"), "");
+  // OMF: the project's units, written in OMF 2 metadata and read back.
+  io::OmfProject p;
+  p.units = "feet";
+  p.surfaces.push_back({"box", "", box});
+  io::write_omf(p, dir / "feet.omf");
+  EXPECT_EQ(io::read_omf(dir / "feet.omf").units, "feet");
+  EXPECT_EQ(io::length_unit_of(dir / "feet.omf"), "ft");
+  EXPECT_EQ(io::length_unit_of(test::real_path("omf/bunny.omf")), "");
+  // Reports say the unit: the file's, or --units.
+  for (const std::string in : {"feet.ts", "feet.omf"}) {
+    auto r = test::run_lode({"check", "--mesh", (dir / in).string(), "--report", (dir / "r.json").string(), "--quiet"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(read_all(dir / "r.json").find("\"units\": \"ft\""), std::string::npos) << in;
+  }
+  auto r = test::run_lode({"check", "--mesh", (dir / "feet.ts").string(), "--report", (dir / "r.json").string(),
+                           "--units", "m", "--quiet"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(read_all(dir / "r.json").find("\"units\": \"m\""), std::string::npos);
+  r = test::run_lode({"check", "--mesh", (dir / "feet.ts").string(), "--units", "yd"});
+  EXPECT_EQ(r.exit_code, 2);
+  // The view's metadata carries the unit its legend shows.
+  r = test::run_lode({"view", "--mesh", (dir / "feet.omf").string(), "--out", (dir / "v.html").string(), "--quiet"});
+  if (r.exit_code == 0) {
+    EXPECT_NE(read_all(dir / "v.html").find("\"units\":\"ft\""), std::string::npos);
+  } else {
+    EXPECT_NE(r.err.find("viewer"), std::string::npos) << r.err;  // a build without the viewer
+  }
+}

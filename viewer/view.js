@@ -90,6 +90,7 @@ function hashParams() {
 
 function reportPanel(meta) {
   const r = meta.report, body = $('lode-report-body');
+  const m = meta.units === 'ft' ? 'ft' : 'm';
   const rows = [];
   const get = (path) => path.split('.').reduce((o, k) => (o && typeof o === 'object' ? o[k] : undefined), r);
   const add = (label, value, unit = '') => {
@@ -105,16 +106,16 @@ function reportPanel(meta) {
     add('control points', r.samples);
     add('ROI vertices', r.roi_vertices);
     add('vertices moved', r.vertices_moved);
-    add('max displacement', r.max_displacement, 'm');
+    add('max displacement', r.max_displacement, m);
     add('snap ratio', r.snap_ratio);
-    add('max snap gap', r.max_snap_gap, 'm');
+    add('max snap gap', r.max_snap_gap, m);
     add('point snap ratio', get('points.snap_ratio'));
     add('line snap ratio', r.line_snap_ratio);
-    add('max gap', r.max_gap, 'm');
+    add('max gap', r.max_gap, m);
     add('faces clipped', r.faces_clipped);
-    add('Hausdorff', get('hausdorff.two_sided'), 'm');
-    add('volume before', r.volume_before, 'm³');
-    add('volume after', r.volume_after, 'm³');
+    add('Hausdorff', get('hausdorff.two_sided'), m);
+    add('volume before', r.volume_before, m + '³');
+    add('volume after', r.volume_after, m + '³');
     const ov = r.output_valid;
     if (ov && typeof ov === 'object') add('output valid', ov.valid !== undefined ? ov.valid : (ov.closed && ov.manifold));
     const t = r.timings_s;
@@ -122,8 +123,8 @@ function reportPanel(meta) {
   }
   const d = meta.displacement;
   if (d) {
-    add('view: displacement min', d.min, 'm');
-    add('view: displacement max', d.max, 'm');
+    add('view: displacement min', d.min, m);
+    add('view: displacement max', d.max, m);
     add('view: vertices moved', d.moved);
   }
   add('view: faces drawn', meta.mesh.faces);
@@ -392,7 +393,10 @@ async function main() {
     const stops = [];
     for (let i = 0; i <= 10; ++i) stops.push(`rgb(${diverging(i / 5 - 1).map(Math.round).join(',')}) ${i * 10}%`);
     $('lode-legend-bar').style.background = `linear-gradient(to right, ${stops.join(', ')})`;
-    $('lode-legend-range').textContent = `(data ${fmt(d.min)} to ${fmt(d.max)} m)`;
+    const unit = meta.units === 'ft' ? 'ft' : 'm';
+    $('lode-legend-unit').textContent = unit === 'ft' ? 'feet' : 'metres';
+    $('lode-scale-unit').textContent = unit;
+    $('lode-legend-range').textContent = `(data ${fmt(d.min)} to ${fmt(d.max)} ${unit})`;
     $('lode-scale').addEventListener('change', (e) => {
       const s = Number(e.target.value);
       if (s > 0) { setScale(s); requestRender(); }

@@ -66,6 +66,10 @@ void add_common_options(CLI::App& app, Common& common) {
       ->default_val(0)
       ->check(non_negative());
   app.add_flag("--quiet,-q", common.quiet, "No summary on stderr");
+  app.add_option("--units", common.units,
+                 "Length unit of the model, for reports and views (default: what the input says, GOCAD AXIS_UNIT "
+                 "or OMF units, else m)")
+      ->check(CLI::IsMember({"m", "ft"}));
   app.add_option("--max-memory", common.max_memory_mb,
                  "Refuse inputs whose estimated peak memory exceeds this many MB (0: no limit)")
       ->default_val(0.0)
@@ -74,16 +78,22 @@ void add_common_options(CLI::App& app, Common& common) {
 
 void add_element_option(CLI::App& app, Common& common) {
   app.add_option("--element", common.element,
-                 "OMF input: the surface to read, by name (default: the file's only surface)");
+                 "OMF input: the surface to read, by name or #N (default: the file's only surface)");
 }
 
-Mesh read_mesh_input(const std::string& path, const Common& common) {
+std::string units(const Common& common) {
+  if (!common.units.empty()) return common.units;
+  return common.file_units.empty() ? "m" : common.file_units;
+}
+
+Mesh read_mesh_input(const std::string& path, Common& common) {
   std::vector<std::string> warnings;
   io::ReadOptions options;
   options.element = common.element;
   options.warnings = &warnings;
   Mesh mesh = io::read_mesh(path, options);
   for (const std::string& w : warnings) say(common, "warning: " + w);
+  if (common.file_units.empty()) common.file_units = io::length_unit_of(path);
   return mesh;
 }
 

@@ -35,13 +35,19 @@ struct Common {
   RunControl control;
   /// --element NAME of the commands that read a mesh: the OMF element to read.
   std::string element;
+  /// --units m|ft ("" unless given), and the unit the first mesh read declares (GOCAD AXIS_UNIT,
+  /// OMF units; "" when none): units() picks the option, else the file's, else metres.
+  std::string units, file_units;
 };
+
+/// The model's length unit for reports and views: --units, else what the input mesh says, else "m".
+std::string units(const Common& common);
 
 /// Adds --element NAME (the surface to read from an OMF file) to a command that reads a mesh.
 void add_element_option(CLI::App& app, Common& common);
 /// Reads a mesh (--element applies) or polylines (every line set of an OMF merged; `element`
 /// for convert), printing what the read skipped (OMF elements, attributes) unless --quiet.
-Mesh read_mesh_input(const std::string& path, const Common& common);
+Mesh read_mesh_input(const std::string& path, Common& common);
 Polylines read_lines_input(const std::string& path, const Common& common, const std::string& element = {});
 
 inline constexpr int kExitInterrupted = 130;

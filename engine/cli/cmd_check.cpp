@@ -63,6 +63,7 @@ Command add_check(CLI::App& root, Common& common) {
             if (!o->report.empty()) {
               Json j;
               j["command"] = "check";
+              j["units"] = units(common);
               j["mesh"] = o->mesh;
               j.update(check_report_json(r));
               write_report(o->report, j);

@@ -38,6 +38,7 @@ Command add_loft(CLI::App& root, Common& common) {
             if (!o->report.empty()) {
               Json j;
               j["command"] = "loft";
+              j["units"] = units(common);
               j["lines"] = o->lines;
               j["out"] = o->out;
               j["strings"] = r.strings;
@@ -81,6 +82,7 @@ Command add_splice(CLI::App& root, Common& common) {
             if (!o->report.empty()) {
               Json j;
               j["command"] = "splice";
+              j["units"] = units(common);
               j["meshes"] = o->meshes;
               j["out"] = o->out;
               j["input"] = {{"faces", r.input_faces}};

@@ -49,6 +49,7 @@ Command add_model(CLI::App& root, Common& common) {
             if (!o->report.empty()) {
               Json j;
               j["command"] = "model";
+              j["units"] = units(common);
               j["points"] = o->points;
               j["lines"] = o->lines;
               j["boundary"] = o->boundary;

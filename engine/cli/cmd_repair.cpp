@@ -45,6 +45,7 @@ Command add_repair(CLI::App& root, Common& common) {
             if (!o->report.empty()) {
               Json j;
               j["command"] = "repair";
+              j["units"] = units(common);
               j["mesh"] = o->mesh;
               j["out"] = o->out;
               j.update(repair_report_json(r.report));

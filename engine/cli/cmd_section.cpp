@@ -84,6 +84,7 @@ Command add_section(CLI::App& root, Common& common) {
             if (!o->report.empty()) {
               Json j;
               j["command"] = "section";
+              j["units"] = units(common);
               j["mesh"] = o->mesh;
               j["out"] = o->out;
               j.update(section_report_json(r.report, p));

@@ -99,6 +99,7 @@ Command add_simplify(CLI::App& root, Common& common) {
             if (!o->report.empty()) {
               Json j;
               j["command"] = "simplify";
+              j["units"] = units(common);
               j["mesh"] = o->mesh;
               j["out"] = o->out;
               if (!o->lock_lines.empty()) {

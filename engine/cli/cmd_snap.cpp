@@ -53,6 +53,7 @@ Command add_snap(CLI::App& root, Common& common) {
             if (common.control.cancel && common.control.cancel->load()) throw Cancelled("snap: interrupted");
             Json j;
             j["command"] = "snap";
+            j["units"] = units(common);
             j["mesh"] = o->mesh;
             j["out"] = o->out;
             j.update(snap_report_json(r.report));
@@ -113,6 +114,7 @@ Command add_clip(CLI::App& root, Common& common) {
                                     " from the mesh; nothing was clipped or written");
             Json j;
             j["command"] = "clip";
+            j["units"] = units(common);
             j["mesh"] = o->mesh;
             j["out"] = o->out;
             j.update(snap_report_json(r.report));

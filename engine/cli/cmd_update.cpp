@@ -151,6 +151,7 @@ Command add_update(CLI::App& root, Common& common) {
             if (common.control.cancel && common.control.cancel->load()) throw Cancelled("update: interrupted");
             Json j;
             j["command"] = "update";
+            j["units"] = units(common);
             j["mesh"] = o->mesh;
             j["lines"] = o->lines;
             j["out"] = o->out;

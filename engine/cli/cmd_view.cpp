@@ -42,7 +42,9 @@ void check_view_output(const std::string& view) {
 std::string view_page(const ViewInput& input, const Common& common) {
   ViewParams p;
   p.control = common.control;
-  return make_view(input, p).html;
+  ViewInput in = input;
+  in.units = units(common);
+  return make_view(in, p).html;
 }
 
 Command add_view(CLI::App& root, Common& common) {
@@ -105,6 +107,7 @@ Command add_view(CLI::App& root, Common& common) {
             in.title = o->title.empty() ? (o->before.empty() ? file_name(o->mesh) : file_name(o->before) + " -> " + file_name(o->mesh))
                                         : o->title;
             o->p.control = common.control;
+            in.units = units(common);
             const ViewResult r = make_view(in, o->p);
             if (common.control.cancel && common.control.cancel->load()) throw Cancelled("view: interrupted");
             io::write_file_atomically(o->out, r.html);

@@ -143,7 +143,9 @@ std::string assemble(const std::string& type, const std::string& body, const std
   }
   std::string xml = body;
   for (std::size_t k = 0; k < blocks.size(); ++k) {
-    const std::string key = "@" + std::to_string(k) + "@";
+    std::string key(1, '@');  // built in steps: GCC 12 warns falsely (-Wrestrict) on "@" + ... + "@"
+    key += std::to_string(k);
+    key += '@';
     const std::size_t at = xml.find(key);
     xml.replace(at, key.size(), std::to_string(offsets[k]));
   }

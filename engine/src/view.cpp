@@ -244,6 +244,7 @@ ViewResult make_view(const ViewInput& input, const ViewParams& params) {
   Json meta;
   meta["format"] = "lode-view 1";
   meta["title"] = input.title;
+  meta["units"] = input.units == "ft" ? "ft" : "m";
   meta["three"] = std::string(view_detail::assets().three_version);
   meta["origin"] = {origin[0], origin[1], origin[2]};
   if (!box.empty()) meta["box"] = {{"lo", {box.lo[0], box.lo[1], box.lo[2]}}, {"hi", {box.hi[0], box.hi[1], box.hi[2]}}};

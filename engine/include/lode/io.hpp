@@ -154,6 +154,12 @@ std::string write_omf_bytes(const OmfProject& project, const std::string& name);
 Mesh read_surpac_dtm_bytes(std::string_view dtm, std::string_view str, const std::string& dtm_name,
                            const std::string& str_name);
 
+/// The length unit `path` declares: "m" or "ft" (GOCAD .ts/.pl: the first AXIS_UNIT; OMF: the
+/// project's units), "" when it declares none or another one (every other format).
+std::string length_unit_of(const std::filesystem::path& path);
+/// "m" for metre spellings (m, metre(s), meter(s)), "ft" for feet (ft, foot, feet, usft), else "".
+std::string normalise_length_unit(std::string_view unit);
+
 /// Writes `bytes` to `path` atomically: a temporary file in the same directory, flushed, then
 /// renamed over the target. Throws IoError (naming the path) on any failure and removes the
 /// temporary.

@@ -40,6 +40,8 @@ struct ViewInput {
   /// empty for none. Refused with InvalidInput unless it parses as a JSON object.
   std::string report_json;
   std::string title;  ///< page title (e.g. the file names)
+  /// The model's length unit, "m" or "ft": the legend, the scale and the report's lengths say it.
+  std::string units = "m";
 };
 
 struct ViewParams {
