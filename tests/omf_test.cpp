@@ -455,3 +455,22 @@ TEST(Units, FromTheFileIntoReportsAndTheView) {
     EXPECT_NE(r.err.find("viewer"), std::string::npos) << r.err;  // a build without the viewer
   }
 }
+
+// ---- lode batch: OMF in and out, the element as a job parameter ----
+
+TEST(OmfCli, BatchJobsReadAndWriteOmf) {
+  test::TempDir dir;
+  const std::string everything = test::real_path("omf/one_of_everything.omf").string();
+  const std::string manifest = R"({"jobs": [
+    {"command": "convert", "params": {"input": ")" + everything + R"(", "output": ")" + (dir / "t.omf").string() +
+                               R"(", "element": "Textured"}},
+    {"command": "check", "params": {"mesh": ")" + everything + R"(", "element": "Composite/Cube faces"}},
+    {"command": "check", "params": {"mesh": ")" + everything + R"("}}]})";
+  write_all(dir / "m.json", manifest);
+  const auto r = test::run_lode({"batch", (dir / "m.json").string(), "--summary", (dir / "s.json").string()});
+  EXPECT_EQ(r.exit_code, 1) << r.err;  // the third job fails: several surfaces and no element
+  EXPECT_NE(r.err.find("job 2 (check) failed, exit 2"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("2 ok"), std::string::npos) << r.err;
+  const io::OmfProject all = io::read_omf(everything);
+  EXPECT_EQ(io::read_mesh(dir / "t.omf"), all.surfaces[2].mesh);
+}

@@ -44,6 +44,7 @@ enum class Kind : uint8_t {
   flag,      // a boolean
   choice,    // one of `choices`
   vec3,      // "dx,dy,dz" or [dx, dy, dz]
+  text,      // any string (element: the OMF surface to read)
   ignored,   // accepted and ignored (threads, quiet)
 };
 
@@ -131,6 +132,9 @@ const std::vector<CommandSpec>& specs() {
           {"no-self-intersections", Kind::flag}}},
     };
     for (auto& c : t) {
+      // The OMF surface to read (lode --element), wherever a job reads a mesh.
+      if (std::any_of(c.opts.begin(), c.opts.end(), [](const Opt& x) { return x.name == "mesh" || x.name == "input"; }))
+        c.opts.push_back({"element", Kind::text});
       c.opts.push_back(report);
       c.opts.push_back(threads);
       c.opts.push_back(quiet);
@@ -182,6 +186,7 @@ const char* kind_words(Kind k) {
     case Kind::flag: return "true or false";
     case Kind::choice: return "one of its choices";
     case Kind::vec3: return "three numbers, \"dx,dy,dz\" or [dx, dy, dz]";
+    case Kind::text: return "a string";
     case Kind::ignored: return "anything";
   }
   return "?";
@@ -250,6 +255,9 @@ void check_value(const Opt& opt, const BatchValue& v, const std::string& where) 
     }
     case Kind::vec3:
       if (!parse_vec3(v)) bad();
+      break;
+    case Kind::text:
+      if (!std::holds_alternative<std::string>(v)) bad();
       break;
     case Kind::ignored: break;
   }
@@ -532,6 +540,14 @@ class Stopwatch {
   Clock::time_point last_;
 };
 
+// What a job's reads take from its options: the OMF element (warnings are not kept: a batch
+// reports figures, not messages).
+io::ReadOptions read_options(const JobOptions& o) {
+  io::ReadOptions r;
+  r.element = o.text("element", "");
+  return r;
+}
+
 // Runs the job's pipeline and writes its outputs; fills status, figures, details, timings.
 void execute(const BatchJob& rj, const JobOptions& o, const RunControl& control, BatchJobResult& res) {
   Stopwatch sw(res.timings_s);
@@ -545,7 +561,7 @@ void execute(const BatchJob& rj, const JobOptions& o, const RunControl& control,
     res.exit_code = clean ? 0 : 1;
   };
   if (c == "check") {
-    const Mesh mesh = io::read_mesh(o.path("mesh"));
+    const Mesh mesh = io::read_mesh(o.path("mesh"), read_options(o));
     sw.lap("read");
     CheckParams p;
     p.self_intersections = !o.flag("no-self-intersections");
@@ -573,7 +589,7 @@ void execute(const BatchJob& rj, const JobOptions& o, const RunControl& control,
     p.check_self_intersections = !o.flag("no-self-intersections");
     p.repair_rounds = o.count<int>("repair-rounds", p.repair_rounds);
     p.control = control;
-    const Mesh mesh = io::read_mesh(o.path("mesh"));
+    const Mesh mesh = io::read_mesh(o.path("mesh"), read_options(o));
     const Polylines lines = io::read_polylines(o.path("lines"));
     sw.lap("read");
     UpdateResult r = update(mesh, lines, p);
@@ -592,7 +608,7 @@ void execute(const BatchJob& rj, const JobOptions& o, const RunControl& control,
       p.clip = !o.flag("no-clip");
     }
     p.control = control;
-    const Mesh mesh = io::read_mesh(o.path("mesh"));
+    const Mesh mesh = io::read_mesh(o.path("mesh"), read_options(o));
     SnapInput in;
     if (o.get("points")) in.points = io::read_points(o.path("points"));
     if (o.get("lines")) in.lines = io::read_polylines(o.path("lines"));
@@ -618,7 +634,7 @@ void execute(const BatchJob& rj, const JobOptions& o, const RunControl& control,
     p.fill_holes = !o.flag("no-fill-holes");
     p.resolve_self_intersections = !o.flag("no-self-intersections");
     p.control = control;
-    const Mesh mesh = io::read_mesh(o.path("mesh"));
+    const Mesh mesh = io::read_mesh(o.path("mesh"), read_options(o));
     sw.lap("read");
     RepairResult r = repair(mesh, p);
     sw.append(r.report.timings_s);
@@ -632,13 +648,13 @@ void execute(const BatchJob& rj, const JobOptions& o, const RunControl& control,
     ConvertReport r;
     r.polylines = o.flag("lines") || !io::holds_meshes(io::format_of(in)) || !io::holds_meshes(io::format_of(out));
     if (r.polylines) {
-      const Polylines p = io::read_polylines(in);
+      const Polylines p = io::read_polylines(in, read_options(o));
       sw.lap("read");
       r.lines = p.num_polylines();
       r.points = p.num_points();
       io::write_polylines(p, out);
     } else {
-      const Mesh m = io::read_mesh(in);
+      const Mesh m = io::read_mesh(in, read_options(o));
       sw.lap("read");
       r.vertices = m.num_vertices();
       r.faces = m.num_faces();
@@ -673,7 +689,7 @@ void execute(const BatchJob& rj, const JobOptions& o, const RunControl& control,
     p.tolerance = o.number("tolerance", p.tolerance);
     p.control = control;
     std::vector<Mesh> meshes;
-    for (const auto& path : o.paths("mesh")) meshes.push_back(io::read_mesh(path));
+    for (const auto& path : o.paths("mesh")) meshes.push_back(io::read_mesh(path, read_options(o)));
     sw.lap("read");
     SpliceReport r;
     const Mesh m = splice(meshes, p, r);
@@ -694,7 +710,7 @@ void execute(const BatchJob& rj, const JobOptions& o, const RunControl& control,
     p.min_quality = o.number("min-quality", p.min_quality);
     p.check_self_intersections = !o.flag("no-self-intersections");
     p.control = control;
-    const Mesh mesh = io::read_mesh(o.path("mesh"));
+    const Mesh mesh = io::read_mesh(o.path("mesh"), read_options(o));
     if (o.get("lock-lines")) {
       p.lock_lines = io::read_polylines(o.path("lock-lines"));
       p.lock_distance = o.number("lock-distance", 0);
