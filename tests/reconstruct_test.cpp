@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <set>
@@ -22,6 +23,7 @@
 #include "lode/generate.hpp"
 #include "lode/io.hpp"
 #include "lode/reconstruct.hpp"
+#include "lode/repair.hpp"
 #include "support/test_support.hpp"
 
 using namespace lode;
@@ -278,4 +280,108 @@ TEST(Reconstruct, DefectiveSoupsCloseOrAreRefused) {
     }
   }
   EXPECT_GE(reconstructed, 1u);
+}
+
+// ---- Quality and validity (issue 24) ----
+
+namespace {
+
+// The smallest angle of every face, recomputed here (atan2 of |u x v| and u.v: another formula
+// than the report's arc cosine), for checking the report's own quality figures.
+struct Quality {
+  double share20 = 0;
+  std::size_t under5 = 0, degenerate = 0;
+  double min_angle = 180;
+};
+Quality quality_of(const Mesh& m) {
+  Quality q;
+  std::size_t under20 = 0;
+  for (std::size_t f = 0; f < m.num_faces(); ++f) {
+    double best = 180;
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t a = m.tri[3 * f + k], b = m.tri[3 * f + (k + 1) % 3], c = m.tri[3 * f + (k + 2) % 3];
+      const double ux = m.x[b] - m.x[a], uy = m.y[b] - m.y[a], uz = m.z[b] - m.z[a];
+      const double vx = m.x[c] - m.x[a], vy = m.y[c] - m.y[a], vz = m.z[c] - m.z[a];
+      const double cx = uy * vz - uz * vy, cy = uz * vx - ux * vz, cz = ux * vy - uy * vx;
+      best = std::min(best, std::atan2(std::sqrt(cx * cx + cy * cy + cz * cz), ux * vx + uy * vy + uz * vz) * 180 / M_PI);
+    }
+    q.min_angle = std::min(q.min_angle, best);
+    under20 += best < 20 ? 1 : 0;
+    q.under5 += best < 5 ? 1 : 0;
+    q.degenerate += best < 1e-3 ? 1 : 0;
+  }
+  q.share20 = 1.0 - static_cast<double>(under20) / static_cast<double>(m.num_faces());
+  return q;
+}
+
+// The report's validity and quality figures agree with `check` and with the recount above.
+void expect_report_matches(const ReconstructResult& r, const char* what) {
+  const CheckReport c = check(r.mesh);
+  const Quality q = quality_of(r.mesh);
+  EXPECT_EQ(r.report.valid, c.valid && c.outward && c.self_intersecting_pairs == 0 && q.degenerate == 0) << what << ": " << r.report.defects;
+  EXPECT_EQ(r.report.closed, c.closed) << what;
+  EXPECT_EQ(r.report.manifold, c.manifold) << what;
+  EXPECT_EQ(r.report.self_intersecting_pairs, c.self_intersecting_pairs) << what;
+  EXPECT_EQ(r.report.degenerate_faces, q.degenerate) << what;
+  EXPECT_NEAR(r.report.share_min_angle_20, q.share20, 1e-9) << what;
+  EXPECT_EQ(r.report.faces_under_5, q.under5) << what;
+  EXPECT_NEAR(r.report.min_angle_deg, q.min_angle, 1e-6) << what;
+  std::size_t histogram = 0;
+  for (std::size_t n : r.report.angle_histogram) histogram += n;
+  EXPECT_EQ(histogram, r.mesh.num_faces()) << what;
+}
+
+}  // namespace
+
+// A bumpy lens whose poles close fans of thin triangles and stand up as cone apexes: valid,
+// no needles, within half a facet both ways. At l_rec = its mean edge, 0.8% of the faces stay
+// under 20 degrees (none under 5): they sit along the crease arcs at the apexes' feet (4 lines of
+// 218 input edges, ~0.03 l_rec apart), every vertex of which is kept as a chain vertex; issue
+// 24's 99.5% is met there only once feature chains may be coarsened (not done: features are
+// kept exactly). At 2x the mean edge every face is >= 20 degrees.
+TEST(ReconstructQuality, FanPoleLens) {
+  const Mesh in = test::make_fan_pole_lens();
+  ReconstructParams p;
+  p.edge = kernels::mean_edge_length(view(in));
+  const ReconstructResult r = reconstruct(in, p);
+  expect_report_matches(r, "fan-pole lens");
+  EXPECT_TRUE(r.report.valid) << r.report.defects;
+  EXPECT_GE(r.report.share_min_angle_20, 0.99);
+  EXPECT_EQ(r.report.faces_under_5, 0u);
+  EXPECT_GE(r.report.share_edges_in_range, 0.96);
+  std::printf("fan-pole lens: %zu faces, share >= 20 deg %.4f, under 5 deg %zu, Hausdorff %.3f l_rec (away from features %.3f)\n",
+              r.report.output_faces, r.report.share_min_angle_20, r.report.faces_under_5, r.report.hausdorff / p.edge,
+              r.report.hausdorff_away_from_features / p.edge);
+  EXPECT_LE(r.report.hausdorff_away_from_features, 0.5 * p.edge);
+}
+
+// The cube at l_rec = side / 10: no needle beside its snapped edges, valid, exact.
+TEST(ReconstructQuality, CubeHasNoNeedles) {
+  const Mesh cube = test::make_box(500000, 7000000, 0, 500100, 7000100, 100);
+  ReconstructParams p;
+  p.edge = 10;
+  const ReconstructResult r = reconstruct(cube, p);
+  expect_report_matches(r, "cube");
+  EXPECT_TRUE(r.report.valid) << r.report.defects;
+  EXPECT_EQ(r.report.faces_under_5, 0u);
+  EXPECT_GE(r.report.share_min_angle_20, 0.995);
+  EXPECT_LE(r.report.hausdorff, 0.5 * p.edge);
+}
+
+// The repaired Babbitt wireframe (the case of issue 24: 4e-13 degree angles before): valid,
+// no degenerate face, >= 99.5% of the faces with every angle >= 20 degrees.
+TEST(ReconstructReal, RepairedBabbittIsValidWithoutNeedles) {
+  const Mesh raw = io::read_mesh(test::real_path("babbitt/Mpz.stl"));
+  const RepairResult fixed = repair(raw);
+  ReconstructParams p;
+  p.edge = 40;  // feet (the issue's 20 makes 1.6M faces: the same code, four times the time)
+  const ReconstructResult r = reconstruct(fixed.mesh, p);
+  expect_report_matches(r, "babbitt");
+  EXPECT_TRUE(r.report.valid) << r.report.defects;
+  EXPECT_EQ(r.report.degenerate_faces, 0u);
+  EXPECT_GE(r.report.share_min_angle_20, 0.995);
+  std::printf("babbitt at %g ft: %zu faces, share >= 20 deg %.4f, under 5 deg %zu (%zu at fixed vertices), min angle %.3g, "
+              "Hausdorff %.3f l_rec (away from features %.3f)\n",
+              p.edge, r.report.output_faces, r.report.share_min_angle_20, r.report.faces_under_5, r.report.faces_under_5_at_fixed,
+              r.report.min_angle_deg, r.report.hausdorff / p.edge, r.report.hausdorff_away_from_features / p.edge);
 }

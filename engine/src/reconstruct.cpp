@@ -291,7 +291,7 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     const auto t_clean = Clock::now();
     CornerTable ct = build_corner_table(m.tri, m.num_vertices());
     EditMesh em{m.x, m.y, m.z, m.tri, ct};
-    std::vector<uint8_t> kind = rec::vertex_kinds(em, segments, on_line, {}), dead, moved_here;
+    std::vector<uint8_t> kind, dead, moved_here;
     const rec::CleanupStats cs = rec::remove_needles(em, kind, dead, moved_here, segments, {}, cleanup);
     rep.needle_flips += cs.flips, rep.needle_collapses += cs.collapses, rep.needle_moves += cs.moves;
     std::vector<uint32_t> gone;
@@ -634,7 +634,7 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     // keeps a surface the rounds above left free of them free.
     t0 = Clock::now();
     {
-      std::vector<uint8_t> kind = rec::vertex_kinds(em, segments, on_line, {}), dead, moved_here;
+      std::vector<uint8_t> kind, dead, moved_here;
       const rec::CleanupStats cs = rec::remove_needles(em, kind, dead, moved_here, segments, {}, cleanup);
       rep.needle_flips += cs.flips, rep.needle_collapses += cs.collapses, rep.needle_moves += cs.moves;
       // A vertex moved in its fan's plane is off the face it was projected onto.

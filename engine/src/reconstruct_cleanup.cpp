@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "kernels/core/parallel.hpp"
 #include "kernels/geometry/tri_tri_intersect.hpp"
 #include "kernels/topology/neighbourhood.hpp"
 
@@ -306,31 +307,58 @@ uint32_t face_corner(const EditMesh& m, uint32_t v, uint32_t a, uint32_t b) {
 
 }  // namespace
 
-std::vector<uint8_t> vertex_kinds(const EditMesh& m, const SegmentGrid& segments, double on_line, const std::vector<uint8_t>& fixed_extra) {
+namespace {
+
+// Kinds from `on` (the vertices on a feature segment) and `border` (vertices on a border or
+// non-manifold edge): only the fans of the vertices on a line are visited.
+void kinds_from(const EditMesh& m, const std::vector<uint8_t>& on, const std::vector<uint32_t>& on_list,
+                const std::vector<uint8_t>& border, const SegmentGrid& segments, double on_line,
+                const std::vector<uint8_t>& fixed_extra, std::vector<uint8_t>& kind) {
   const std::size_t nv = m.num_vertices();
-  std::vector<uint8_t> on(nv, 0), kind(nv, kFree);
-  if (segments.size() > 0)
-    for (std::size_t v = 0; v < nv; ++v)
-      if (segments.distance(pos(m, static_cast<uint32_t>(v)), on_line) <= on_line) on[v] = 1;
-  std::vector<uint32_t> chain_degree(nv, 0);
-  // `on` as kinds for the edge test (any non-free kind means "on a line").
+  kind.assign(nv, kFree);
   std::vector<uint8_t> on_kind(nv);
   for (std::size_t v = 0; v < nv; ++v) on_kind[v] = on[v] ? kChain : kFree;
-  for (uint32_t c = 0; c < m.ct.opp.size(); ++c) {
-    const uint32_t a = m.tri[next_corner(c)], b = m.tri[prev_corner(c)];
-    if (m.ct.edge_status[c] != EdgeStatus::manifold) {
-      kind[a] = kind[b] = kFixed;
-      continue;
-    }
-    if (c > m.ct.opp[c] || !on[a] || !on[b]) continue;
-    if (is_chain_edge(m, on_kind, segments, on_line, c)) ++chain_degree[a], ++chain_degree[b];
+  for (uint32_t v : on_list) {
+    uint32_t degree = 0;
+    // Each neighbour w once: the edge v-w opposite prev(c) for the corner c at v with next w.
+    for_each_fan_corner(m.ct, v, [&](uint32_t c) {
+      const uint32_t w = m.tri[next_corner(c)];
+      if (on[w] && is_chain_edge(m, on_kind, segments, on_line, prev_corner(c))) ++degree;
+    });
+    kind[v] = degree == 2 ? kChain : kFixed;  // other than two: a corner of the chains, or a lone point on a line
   }
-  for (std::size_t v = 0; v < nv; ++v) {
-    if (kind[v] == kFixed) continue;
-    if (v < fixed_extra.size() && fixed_extra[v]) kind[v] = kFixed;
-    else if (chain_degree[v] == 2) kind[v] = kChain;
-    else if (chain_degree[v] != 0 || on[v]) kind[v] = kFixed;  // a corner of the chains, or a lone point on a line
-  }
+  for (std::size_t v = 0; v < nv; ++v)
+    if (border[v] || (v < fixed_extra.size() && fixed_extra[v])) kind[v] = kFixed;
+}
+
+std::vector<uint8_t> border_vertices(const EditMesh& m) {
+  std::vector<uint8_t> border(m.num_vertices(), 0);
+  for (uint32_t c = 0; c < m.ct.opp.size(); ++c)
+    if (m.ct.edge_status[c] != EdgeStatus::manifold) border[m.tri[next_corner(c)]] = border[m.tri[prev_corner(c)]] = 1;
+  return border;
+}
+
+std::vector<uint8_t> on_lines(const EditMesh& m, const SegmentGrid& segments, double on_line, std::vector<uint32_t>& list) {
+  const std::size_t nv = m.num_vertices();
+  std::vector<uint8_t> on(nv, 0);
+  list.clear();
+  if (segments.size() == 0) return on;
+  parallel_blocks(nv, 8192, [&](std::size_t lo, std::size_t hi) {
+    for (std::size_t v = lo; v < hi; ++v)
+      if (m.ct.vcorner[v] != kNoCorner && segments.distance(pos(m, static_cast<uint32_t>(v)), on_line) <= on_line) on[v] = 1;
+  });
+  for (uint32_t v = 0; v < nv; ++v)
+    if (on[v]) list.push_back(v);
+  return on;
+}
+
+}  // namespace
+
+std::vector<uint8_t> vertex_kinds(const EditMesh& m, const SegmentGrid& segments, double on_line, const std::vector<uint8_t>& fixed_extra) {
+  std::vector<uint32_t> list;
+  const std::vector<uint8_t> on = on_lines(m, segments, on_line, list);
+  std::vector<uint8_t> kind;
+  kinds_from(m, on, list, border_vertices(m), segments, on_line, fixed_extra, kind);
   return kind;
 }
 
@@ -341,19 +369,54 @@ CleanupStats remove_needles(EditMesh& m, std::vector<uint8_t>& kind, std::vector
   moved.resize(m.num_vertices(), 0);
   const Ctx x{m, kind, segments, p, std::cos(p.max_turn_deg * std::numbers::pi / 180)};
   LocalIntersections grid(m, p.l_rec);
+  // Which vertices lie on a line does not change here (chain vertices keep their positions,
+  // moves are of free vertices only): found once; the kinds, which flips of spurious edges can
+  // change, are recounted each round from it over the line vertices' fans only.
+  std::vector<uint32_t> on_list;
+  const std::vector<uint8_t> on = on_lines(m, segments, p.on_line, on_list);
+  const std::vector<uint8_t> border = border_vertices(m);
+  // The vertices of the faces a round changed: the next round looks at their fans only (the
+  // first round at every face).
+  std::vector<uint32_t> touched;
+  const double cos_goal = std::cos(p.goal_deg * std::numbers::pi / 180);
   for (int round = 0; round < p.rounds; ++round) {
-    // Kinds afresh each round: a flip of a spurious edge turns corners of it into chain vertices.
-    if (round > 0) kind = vertex_kinds(m, segments, p.on_line, fixed_extra);
+    kinds_from(m, on, on_list, border, segments, p.on_line, fixed_extra, kind);
     struct Bad {
       double angle;
       std::array<uint32_t, 3> v;
     };
-    std::vector<Bad> bad;
-    for (uint32_t f = 0; f < m.num_faces(); ++f) {
+    // A face is bad when the cosine of one of its angles exceeds cos(goal): tested without a
+    // root or an arc cosine, in parallel over fixed blocks joined in order.
+    auto bad_face = [&](uint32_t f, std::vector<Bad>& out) {
       const uint32_t a = m.tri[3 * f], b = m.tri[3 * f + 1], c = m.tri[3 * f + 2];
-      const double ang = min_angle(pos(m, a), pos(m, b), pos(m, c));
-      if (ang < p.goal_deg) bad.push_back({ang, {a, b, c}});
+      const P3 pa = pos(m, a), pb = pos(m, b), pc = pos(m, c);
+      const P3 ab = sub(pb, pa), bc = sub(pc, pb), ca = sub(pa, pc);
+      const double lab = dot(ab, ab), lbc = dot(bc, bc), lca = dot(ca, ca);
+      auto small = [&](const P3& u, const P3& v, double lu, double lv) {
+        const double d = -dot(u, v);  // the angle between the edges leaving the shared vertex
+        return lu == 0 || lv == 0 || (d > 0 && d * d > cos_goal * cos_goal * lu * lv);
+      };
+      if (small(ca, ab, lca, lab) || small(ab, bc, lab, lbc) || small(bc, ca, lbc, lca))
+        out.push_back({min_angle(pa, pb, pc), {a, b, c}});
+    };
+    std::vector<Bad> bad;
+    if (round == 0) {
+      const std::size_t nf = m.num_faces();
+      std::vector<std::vector<Bad>> found((nf + 16383) / 16384);
+      parallel_blocks(found.size(), 1, [&](std::size_t b0, std::size_t b1) {
+        for (std::size_t blk = b0; blk < b1; ++blk)
+          for (std::size_t f = 16384 * blk; f < std::min(nf, 16384 * (blk + 1)); ++f) bad_face(static_cast<uint32_t>(f), found[blk]);
+      });
+      for (const auto& fb : found) bad.insert(bad.end(), fb.begin(), fb.end());
+    } else {
+      std::vector<uint32_t> faces;
+      for (uint32_t v : touched)
+        if (!dead[v]) for_each_fan_corner(m.ct, v, [&](uint32_t c) { faces.push_back(face_of(c)); });
+      std::sort(faces.begin(), faces.end());
+      faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+      for (uint32_t f : faces) bad_face(f, bad);
     }
+    touched.clear();
     std::sort(bad.begin(), bad.end(), [](const Bad& l, const Bad& r) { return l.angle != r.angle ? l.angle < r.angle : l.v < r.v; });
     std::size_t changed = 0;
     for (const Bad& t : bad) {
@@ -423,6 +486,7 @@ CleanupStats remove_needles(EditMesh& m, std::vector<uint8_t>& kind, std::vector
           ++st.refused_crossing;
           continue;
         }
+        for (const auto& t3 : made) touched.insert(touched.end(), t3.begin(), t3.end());
         if (cd.op == 0) {
           if (flip_edge(m, cd.c)) {
             grid.edge(norm(sub(pos(m, made[0][0]), pos(m, made[0][2]))));
