@@ -10,6 +10,8 @@
 #include <map>
 #include <set>
 
+#include <tbb/global_control.h>
+
 #include "engine/src/mesh_view.hpp"
 #include "kernels/field/level_set.hpp"
 #include "kernels/field/band_distance.hpp"
@@ -384,4 +386,20 @@ TEST(ReconstructReal, RepairedBabbittIsValidWithoutNeedles) {
               "Hausdorff %.3f l_rec (away from features %.3f)\n",
               p.edge, r.report.output_faces, r.report.share_min_angle_20, r.report.faces_under_5, r.report.faces_under_5_at_fixed,
               r.report.min_angle_deg, r.report.hausdorff / p.edge, r.report.hausdorff_away_from_features / p.edge);
+}
+
+// The needle repair works serially in a fixed order on lists found in fixed parallel blocks:
+// the same bytes with 1 and 8 threads on a mesh with features (the fan-pole lens's crease arcs).
+TEST(ReconstructQuality, SameBytesWhateverTheThreadCount) {
+  const Mesh in = test::make_fan_pole_lens();
+  ReconstructParams p;
+  p.edge = kernels::mean_edge_length(view(in));
+  std::vector<ReconstructResult> out;
+  for (std::size_t t : {1u, 8u}) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, t);
+    out.push_back(reconstruct(in, p));
+  }
+  EXPECT_GT(out[0].report.needle_flips + out[0].report.needle_collapses + out[0].report.needle_moves, 0u);
+  EXPECT_TRUE(out[0].mesh == out[1].mesh);
+  EXPECT_EQ(out[0].report.share_min_angle_20, out[1].report.share_min_angle_20);
 }
