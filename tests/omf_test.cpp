@@ -53,6 +53,17 @@ std::string expect_invalid(const std::string& bytes, const std::string& name) {
   return {};
 }
 
+// `patched` is `good` with bytes of its members changed in place: the same archive with the
+// members' CRC-32 recomputed, so the reader gets past the ZIP to the damage inside.
+std::string rezip(const std::string& good, const std::string& patched) {
+  std::vector<io::detail::ZipInput> members;
+  for (const auto& m : io::detail::read_zip(good, "good")) {
+    const auto at = static_cast<std::size_t>(m.data.data() - good.data());
+    members.push_back({m.name, patched.substr(at, m.data.size())});
+  }
+  return io::detail::write_zip(members, io::detail::zip_comment(good, "good"));
+}
+
 Mesh small_lens() { return test::make_fan_pole_lens(24, 6, 2.0); }
 
 Polylines two_lines() {
@@ -314,7 +325,7 @@ TEST(OmfMalformed, InvalidInputNamingWhatIsWrong) {
     const std::size_t at = bad.find(pattern);
     ASSERT_NE(at, std::string::npos);
     bad[at + 5] = '\x02';
-    const std::string m = expect_invalid(bad, "codec.omf");
+    const std::string m = expect_invalid(rezip(good, bad), "codec.omf");
     EXPECT_NE(m.find("SNAPPY"), std::string::npos) << m;
     EXPECT_NE(m.find("element 'lens'"), std::string::npos) << m;
     EXPECT_NE(m.find("column 'x'"), std::string::npos) << m;
@@ -330,7 +341,7 @@ TEST(OmfMalformed, InvalidInputNamingWhatIsWrong) {
     ++p;
     ASSERT_EQ(bad.substr(p, 2), std::string("\x15\x00", 2));
     bad[p + 1] = '\x0a';  // zigzag(5)
-    const std::string m = expect_invalid(bad, "enc.omf");
+    const std::string m = expect_invalid(rezip(good, bad), "enc.omf");
     EXPECT_NE(m.find("DELTA_BINARY_PACKED"), std::string::npos) << m;
   }
   // A triangle index out of range: named with the element.
@@ -351,9 +362,17 @@ TEST(OmfMalformed, InvalidInputNamingWhatIsWrong) {
     const char v[4] = {static_cast<char>(nv & 0xff), static_cast<char>((nv >> 8) & 0xff), static_cast<char>((nv >> 16) & 0xff),
                        static_cast<char>(nv >> 24)};
     bytes.replace(q, 4, v, 4);
-    const std::string msg = expect_invalid(bytes, "range.omf");
+    const std::string msg = expect_invalid(rezip(io::write_omf_bytes(p, "x"), bytes), "range.omf");
     EXPECT_NE(msg.find("element 's'"), std::string::npos) << msg;
     EXPECT_NE(msg.find("out of range"), std::string::npos) << msg;
+  }
+  // A damaged byte in a stored member: caught by its CRC-32, the member named.
+  {
+    std::string bad = good;
+    bad[bad.find("PAR1") + 40] ^= 0x10;
+    const std::string m = expect_invalid(bad, "crc.omf");
+    EXPECT_NE(m.find("member '1.parquet'"), std::string::npos) << m;
+    EXPECT_NE(m.find("CRC"), std::string::npos) << m;
   }
   // Not an OMF at all; OMF 1 with a bad JSON offset.
   EXPECT_NE(expect_invalid("hello world", "x.omf").find("not an OMF"), std::string::npos);

@@ -123,6 +123,7 @@ class Omf2Reader {
     if (root.is_discarded() || !root.is_object()) fail_file(name_, "index.json.gz is not a JSON object");
     project_.name = str_or(root, "name");
     project_.description = str_or(root, "description");
+    if (const auto u = root.find("units"); u != root.end() && u->is_string()) project_.units = u->get<std::string>();
     if (const auto m = root.find("metadata"); m != root.end() && m->is_object()) {
       for (const char* key : {"units", "unit", "length_unit"})
         if (const auto u = m->find(key); u != m->end() && u->is_string()) project_.units = u->get<std::string>();
@@ -507,6 +508,7 @@ std::string write_omf_bytes(const OmfProject& project, const std::string& name) 
   index["name"] = project.name;
   index["description"] = project.description;
   index["application"] = "Lode";
+  index["date"] = "1970-01-01T00:00:00Z";  // fixed: the same input gives the same bytes
   index["metadata"] = Json::object();
   if (!project.units.empty()) index["metadata"]["units"] = project.units;
   index["elements"] = std::move(elements);

@@ -21,9 +21,11 @@ struct ZipMember {
   std::string_view data;  ///< a view into the archive's bytes
 };
 
-/// The members of a ZIP archive, in central-directory order. Compressed members, encrypted
-/// members and multi-disk archives give InvalidInput naming the member and the method.
-std::vector<ZipMember> read_zip(std::string_view bytes, const std::string& name);
+/// The members of a ZIP archive, in central-directory order, each checked against its CRC-32.
+/// Compressed members, encrypted members and multi-disk archives give InvalidInput naming the
+/// member and the method.
+/// `check_crc` false skips the CRC check (the fuzz harness re-zips mutated members with it).
+std::vector<ZipMember> read_zip(std::string_view bytes, const std::string& name, bool check_crc = true);
 /// The archive comment ("" when none).
 std::string zip_comment(std::string_view bytes, const std::string& name);
 

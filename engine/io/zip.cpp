@@ -113,7 +113,7 @@ std::string zip_comment(std::string_view bytes, const std::string& name) {
   return std::string(find_end(bytes, name).comment);
 }
 
-std::vector<ZipMember> read_zip(std::string_view b, const std::string& name) {
+std::vector<ZipMember> read_zip(std::string_view b, const std::string& name, bool check_crc) {
   const EndRecord end = find_end(b, name);
   std::vector<ZipMember> members;
   std::size_t p = static_cast<std::size_t>(end.cd_offset);
@@ -124,6 +124,7 @@ std::vector<ZipMember> read_zip(std::string_view b, const std::string& name) {
   for (uint64_t i = 0; i < end.entries; ++i) {
     if (p + 46 > cd_end || u32(b, p) != kCentralSig) fail_byte(name, p, "bad ZIP central directory entry");
     const uint16_t flags = u16(b, p + 8), method = u16(b, p + 10);
+    const uint32_t crc = u32(b, p + 16);
     uint64_t csize = u32(b, p + 20), usize = u32(b, p + 24);
     const uint16_t name_len = u16(b, p + 28), extra_len = u16(b, p + 30), comment_len = u16(b, p + 32);
     uint64_t offset = u32(b, p + 42);
@@ -142,7 +143,10 @@ std::vector<ZipMember> read_zip(std::string_view b, const std::string& name) {
     const auto lo = static_cast<std::size_t>(offset);
     const std::size_t data = lo + 30 + u16(b, lo + 26) + u16(b, lo + 28);
     if (data > b.size() || b.size() - data < csize) fail_file(where, "its data runs past the end of the file");
-    members.push_back({std::move(member), b.substr(data, static_cast<std::size_t>(csize))});
+    const std::string_view bytes = b.substr(data, static_cast<std::size_t>(csize));
+    // Stored members carry no other check: a damaged byte would otherwise pass as data.
+    if (check_crc && crc32_of(bytes) != crc) fail_file(where, "CRC-32 mismatch (the member is damaged)");
+    members.push_back({std::move(member), bytes});
     p += 46 + std::size_t{name_len} + extra_len + comment_len;
   }
   return members;

@@ -121,7 +121,7 @@ inline void run_dxf(std::string_view b) {
   read_polylines_as(b, io::Format::dxf);
 }
 
-inline void run_omf(std::string_view b) {
+inline void run_omf_once(std::string_view b) {
   io::OmfProject p;
   try {
     p = io::read_omf_bytes(b, "fuzz.omf");
@@ -137,6 +137,20 @@ inline void run_omf(std::string_view b) {
   }
   read_mesh_as(b, io::Format::omf);
   read_polylines_as(b, io::Format::omf);
+}
+inline void run_omf(std::string_view b) {
+  run_omf_once(b);
+  // Mutated members fail their CRC-32 at once: also read them re-zipped with fresh CRCs, so the
+  // fuzzer reaches the index, the Parquet arrays and the elements behind the ZIP.
+  std::string rezipped;
+  try {
+    std::vector<io::detail::ZipInput> members;
+    for (const auto& m : io::detail::read_zip(b, "fuzz.omf", false)) members.push_back({m.name, std::string(m.data)});
+    rezipped = io::detail::write_zip(members, io::detail::zip_comment(b, "fuzz.omf"));
+  } catch (const Error&) {
+    return;
+  }
+  run_omf_once(rezipped);
 }
 inline void run_omf1(std::string_view b) {
   std::string in = "\x84\x83\x82\x81";
