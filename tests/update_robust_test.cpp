@@ -262,3 +262,54 @@ TEST(UpdateRobust, LineDoublingBackIsRefused) {
     EXPECT_NE(std::string(e.what()).find("polyline 0"), std::string::npos) << e.what();
   }
 }
+
+// A resident model never keeps an invalid result: the same short line pushed back and forth
+// 1 m wears the part it crosses (each update leaves its chain's vertices there) until a push
+// would leave self-intersections; that update must be refused with the model bit for bit as it
+// was (positions and faces), and every update that is not refused must be valid.
+TEST(UpdateRobust, ResidentModelRefusesAnInvalidResultAndIsUnchanged) {
+  const GenerateParams body{.seed = 1, .triangles = 500};
+  const Polylines all = generate_control_lines(body, {.offset = 2});
+  Polylines a, b;
+  a.begin_polyline(), b.begin_polyline();
+  const uint32_t s = all.start[4];
+  for (uint32_t i = 90; i < 110; i += 4) {
+    a.add_point(all.x[s + i], all.y[s + i], all.z[s + i]);
+    b.add_point(all.x[s + i], all.y[s + i], all.z[s + i] - 1.0);
+  }
+  Model model(generate_orebody(body));
+  UpdateParams p;
+  p.rings = 2;
+  std::size_t applied = 0, refused = 0;
+  int first_refused = -1;
+  for (int i = 0; i < 80; ++i) {
+    const Mesh before = model.mesh();
+    try {
+      const UpdateReport r = model.update(i % 2 == 0 ? a : b, p);
+      ++applied;
+      ASSERT_TRUE(r.output_valid) << "update " << i;
+    } catch (const ConstraintError& e) {
+      ++refused;
+      if (first_refused < 0) first_refused = i;
+      EXPECT_NE(std::string(e.what()).find("the model is unchanged"), std::string::npos) << e.what();
+      const Mesh& now = model.mesh();
+      ASSERT_EQ(now.num_vertices(), before.num_vertices()) << "update " << i;
+      ASSERT_TRUE(now.tri == before.tri) << "update " << i;
+      for (std::size_t v = 0; v < now.num_vertices(); ++v)
+        ASSERT_TRUE(now.x[v] == before.x[v] && now.y[v] == before.y[v] && now.z[v] == before.z[v])
+            << "update " << i << ": vertex " << v << " moved by a refused update";
+    }
+  }
+  EXPECT_GT(applied, 20u);
+  EXPECT_GT(refused, 0u) << "the wear case no longer wears: the refusal above went untested";
+  EXPECT_TRUE(check(model.mesh()).valid);
+  // Asked to keep it (what the one-shot update does, so the command can write it for
+  // inspection and exit 1), the same model replayed to that update keeps it and says so.
+  ASSERT_GE(first_refused, 0);
+  Model replay(generate_orebody(body));
+  for (int i = 0; i < first_refused; ++i) replay.update(i % 2 == 0 ? a : b, p);
+  p.keep_invalid = true;
+  const UpdateReport kept = replay.update(first_refused % 2 == 0 ? a : b, p);
+  EXPECT_FALSE(kept.output_valid);
+  EXPECT_FALSE(check(replay.mesh()).valid);
+}

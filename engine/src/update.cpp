@@ -405,6 +405,9 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
   EditJournal journal;
   begin_journal(em, journal);
   std::vector<std::pair<uint32_t, std::array<double, 3>>> moved_backup;
+  // Where the deformation's moves end in moved_backup and the first remesh's in the journal's
+  // positions: a failure after them is undone in the reverse order of the edits.
+  std::size_t moved_backup_deform = SIZE_MAX, journal_positions_pre = SIZE_MAX;
   const double volume_at_start = md.volume;
   const std::size_t border_at_start = md.border_corners, bad_at_start = md.bad_corners;
   bool scene_replaced = false;
@@ -629,7 +632,7 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
       remesh_pass(focus, rmp);
       rmp.collapse = false;
     }
-    const std::size_t journal_positions_pre = journal.position.size();
+    journal_positions_pre = journal.position.size();
     clock.stage("remesh", 0.5);
 
     // 5. Constrained deformation.
@@ -678,7 +681,7 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
       const double dx = now[0] - old[0], dy = now[1] - old[1], dz = now[2] - old[2];
       rep.max_displacement = std::max(rep.max_displacement, std::sqrt(dx * dx + dy * dy + dz * dz));
     }
-    const std::size_t moved_backup_deform = moved_backup.size();
+    moved_backup_deform = moved_backup.size();
     clock.stage("deform", 0.7);
 
     // 5b. Where the deformation stretched or sheared triangles: the same remesh on the deformed
@@ -1094,8 +1097,30 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
     rep.output_vertices = mesh.num_vertices();
     rep.output_faces = mesh.num_faces();
     clock.stage("validate", 1.0);
+    if (!rep.output_valid && !params.keep_invalid) {
+      std::ostringstream s;
+      s << "update: the result would not be valid (";
+      const char* sep = "";
+      if (rep.self_intersecting_pairs > 0) s << sep << rep.self_intersecting_pairs << " self-intersecting face pairs left in the ROI", sep = "; ";
+      if (!rep.segments_covered) s << sep << "a control segment " << rep.max_snap_gap << " off the surface", sep = "; ";
+      if (!rep.output_manifold) s << sep << "not manifold", sep = "; ";
+      if (input_closed && !rep.output_closed) s << sep << "not closed";
+      s << "): the model is unchanged";
+      throw ConstraintError(s.str());
+    }
   } catch (...) {
-    for (const auto& [v, p] : moved_backup) mesh.x[v] = p[0], mesh.y[v] = p[1], mesh.z[v] = p[2];
+    // Undone in the reverse order of the edits: the repair's moves, the second remesh's, the
+    // deformation's, then the journal (the first remesh's moves and every topology change).
+    // Restoring the deformation first and the journal after it would put a vertex only the
+    // second remesh moved back where the deformation had taken it.
+    auto put = [&](uint32_t v, const std::array<double, 3>& p) { mesh.x[v] = p[0], mesh.y[v] = p[1], mesh.z[v] = p[2]; };
+    const std::size_t d = std::min(moved_backup_deform, moved_backup.size());
+    for (std::size_t k = moved_backup.size(); k-- > d;) put(moved_backup[k].first, moved_backup[k].second);
+    const std::size_t jp = std::min(journal_positions_pre, journal.position.size());
+    for (std::size_t k = journal.position.size(); k-- > jp;)
+      if (journal.position[k].first < journal.vertices) put(journal.position[k].first, journal.position[k].second);
+    journal.position.resize(jp);
+    for (std::size_t k = d; k-- > 0;) put(moved_backup[k].first, moved_backup[k].second);
     roll_back(em, journal);
     md.volume = volume_at_start;
     md.border_corners = border_at_start;
@@ -1122,7 +1147,9 @@ UpdateResult update(Mesh&& mesh, const Polylines& polylines, const UpdateParams&
     throw InvalidInput("update: the simplification ratio must be in (0, 1]");
   Model model(std::move(mesh));
   UpdateResult r;
-  r.report = model.update(polylines, params);
+  UpdateParams keep = params;
+  keep.keep_invalid = true;  // written for inspection, exit 1
+  r.report = model.update(polylines, keep);
   r.mesh = model.release();
   if (params.simplify_ratio < 1) {
     const auto t0 = std::chrono::steady_clock::now();

@@ -60,6 +60,7 @@ UpdateArgs update_args(const py::kwargs& kwargs, bool one_shot) {
     } else if (k == "snap_fraction") p.snap_fraction = get<double>(value, k, "a number");
     else if (k == "self_intersections") p.check_self_intersections = get<bool>(value, k, "a bool");
     else if (k == "remesh") p.remesh = get<bool>(value, k, "a bool");
+    else if (k == "collapse") p.remesh_collapse = get<bool>(value, k, "a bool");
     else if (k == "repair_rounds") p.repair_rounds = get<int>(value, k, "an integer");
     else if (k == "threads") threads = get<int>(value, k, "an integer");
     else if (k == "cancel") cancel = py::reinterpret_borrow<py::object>(value);

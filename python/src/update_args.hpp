@@ -35,6 +35,7 @@ mine coordinates):
   snap_fraction=0.15          fraction of the local edge within which points snap to vertices
   self_intersections=True     check (and repair) the ROI for self-intersections
   remesh=True                 remesh the ROI locally before and after the solve
+  collapse=True               collapse the needles the embedding makes (the CLI's --no-collapse: False)
   repair_rounds=6             relaxation rounds against self-intersections (0: only report)
   threads=0                   TBB threads for this call (0: all cores)
   cancel=None                 a lode.CancelFlag)";

@@ -25,7 +25,7 @@ extern "C" {
 /* Status codes. */
 #define LODE_OK 0
 #define LODE_INVALID_INPUT 1 /* malformed input or parameters (a NULL pointer, an id out of range, NaN) */
-#define LODE_CONSTRAINT 2    /* a control point could not be matched (farther than max_distance, ...) */
+#define LODE_CONSTRAINT 2    /* a control point could not be matched (farther than max_distance, ...), or the result would not be valid */
 #define LODE_IO 3            /* a file could not be read or written */
 #define LODE_CANCELLED 4     /* the cancel flag was raised; the model is unchanged */
 #define LODE_INTERNAL 5      /* anything else (out of memory, a bug); the model is unchanged */
@@ -102,7 +102,9 @@ void lode_model_destroy(lode_model* model);
 int lode_model_set_threads(lode_model* model, int threads);
 
 /* Updates the model so it passes exactly through the control polylines (Li et al. 2021). params
- * may be NULL (the defaults). On any error the model is unchanged. */
+ * may be NULL (the defaults). On any error the model is unchanged; an update whose result would
+ * not be valid (self-intersections left, a control segment off the surface) is such an error
+ * (LODE_CONSTRAINT, the message names what is wrong). */
 int lode_model_update(lode_model* model, const double* xyz, const uint32_t* start, const uint8_t* closed,
                       size_t npolylines, const lode_update_params* params);
 /* The figures of the last successful update (zeros before the first). */

@@ -78,6 +78,12 @@ struct UpdateParams {
   /// (only vertices the update itself made are removed, so the input's vertex ids stay; a chain
   /// vertex collapses along its chain or hands its place to a free neighbour).
   bool remesh_collapse = true;
+  /// Model::update only: keep a result that is not valid (self-intersections left, a chain off
+  /// its line, the surface opened) in the model and report it. false (the default for a
+  /// resident model): such an update is rolled back and throws ConstraintError naming what is
+  /// wrong, so a model serving many edits never carries a defect into the next one. The
+  /// one-shot update() always keeps it (the command writes it for inspection and exits 1).
+  bool keep_invalid = false;
   int repair_rounds = 6;
   /// One-shot update() only: after the deformation, simplify to this fraction of the faces
   /// (Li et al. 2021 section 2.5) with everything within `simplify_lock_distance` of the control
