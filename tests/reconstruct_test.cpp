@@ -382,9 +382,13 @@ TEST(ReconstructReal, RepairedBabbittIsValidWithoutNeedles) {
   EXPECT_TRUE(r.report.valid) << r.report.defects;
   EXPECT_EQ(r.report.degenerate_faces, 0u);
   EXPECT_GE(r.report.share_min_angle_20, 0.995);
+  // Faces under 5 degrees: most lie between kept feature lines closer together than l_rec
+  // (their three vertices on lines); the rest, with a free vertex, are a few in 10^4.
+  EXPECT_LE(r.report.faces_under_5, r.report.faces_under_5_on_features + r.report.output_faces / 2000);
   std::printf("babbitt at %g ft: %zu faces, share >= 20 deg %.4f, under 5 deg %zu (%zu at fixed vertices), min angle %.3g, "
-              "Hausdorff %.3f l_rec (away from features %.3f)\n",
+              "%zu between feature lines, Hausdorff %.3f l_rec (away from features %.3f)\n",
               p.edge, r.report.output_faces, r.report.share_min_angle_20, r.report.faces_under_5, r.report.faces_under_5_at_fixed,
+              r.report.faces_under_5_on_features,
               r.report.min_angle_deg, r.report.hausdorff / p.edge, r.report.hausdorff_away_from_features / p.edge);
 }
 

@@ -279,6 +279,10 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     }
   }
   const SegmentGrid segments(seg_a, seg_b, 2 * p.edge);
+  // The feature lines' own points, as segments of length zero: the vertices kept exactly.
+  std::vector<std::array<double, 3>> pts;
+  for (std::size_t i = 0; i < si.lines.x.size(); ++i) pts.push_back({si.lines.x[i], si.lines.y[i], si.lines.z[i]});
+  const SegmentGrid points(pts, pts, 2 * p.edge);
   const double on_line = 1e-7 * diag;  // a vertex this close to a feature segment is on it (the snap placed it)
   rec::CleanupParams cleanup;
   cleanup.l_rec = p.edge;
@@ -635,7 +639,18 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     t0 = Clock::now();
     {
       std::vector<uint8_t> kind, dead, moved_here;
-      const rec::CleanupStats cs = rec::remove_needles(em, kind, dead, moved_here, segments, {}, cleanup);
+      // The input's feature vertices (and the user lines' points) stay where they are; other
+      // line vertices a hundredth of l_rec from another may merge (the regions are no longer
+      // needed, so chain edges that leave a line by that hair harm nothing here).
+      std::vector<uint8_t> input_point(m.num_vertices(), 0);
+      if (points.size() > 0)
+        parallel_blocks(m.num_vertices(), 8192, [&](std::size_t lo, std::size_t hi) {
+          for (std::size_t v = lo; v < hi; ++v)
+            input_point[v] = points.distance({m.x[v], m.y[v], m.z[v]}, on_line) <= on_line ? 1 : 0;
+        });
+      rec::CleanupParams last = cleanup;
+      last.tiny_chain = 0.01 * p.edge;
+      const rec::CleanupStats cs = rec::remove_needles(em, kind, dead, moved_here, segments, input_point, last);
       rep.needle_flips += cs.flips, rep.needle_collapses += cs.collapses, rep.needle_moves += cs.moves;
       // A vertex moved in its fan's plane is off the face it was projected onto.
       for (uint32_t v = 0; v < moved_here.size(); ++v)
@@ -818,6 +833,8 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
         if (ang < 5) {
           ++rep.faces_under_5;
           if (kind[m.tri[3 * f + at]] == rec::kFixed) ++rep.faces_under_5_at_fixed;
+          if (kind[m.tri[3 * f]] != rec::kFree && kind[m.tri[3 * f + 1]] != rec::kFree && kind[m.tri[3 * f + 2]] != rec::kFree)
+            ++rep.faces_under_5_on_features;
         }
         if (collinear || ang < 1e-3) ++rep.degenerate_faces;
       }

@@ -192,8 +192,12 @@ struct Ctx {
 double collapse_score(const Ctx& x, uint32_t u, uint32_t w, double& before) {
   const EditMesh& m = x.m;
   if (x.kind[u] == kFixed) return -1;
-  if (x.kind[u] == kChain && !x.chain_edge(u, w)) return -1;
   const P3 pw = pos(m, w);
+  // Two line vertices a hair apart (a snapped vertex beside a kept input vertex, or two lines
+  // that nearly touch): u merges into w although the merged edges leave the lines by up to
+  // that hair (tiny_chain; input feature vertices are kFixed, so they stay exact).
+  const bool hair = x.kind[u] == kChain && x.kind[w] != kFree && norm(sub(pos(m, u), pw)) < x.p.tiny_chain;
+  if (x.kind[u] == kChain && !hair && !x.chain_edge(u, w)) return -1;
   double worst = 180;
   before = 180;
   bool ok = true;
@@ -205,8 +209,8 @@ double collapse_score(const Ctx& x, uint32_t u, uint32_t w, double& before) {
     before = std::min(before, min_angle(pu, pa, pb));
     if (a == w || b == w) return;  // removed with the edge
     // A chain edge u-a of a chain vertex becomes w-a: it must still lie on the feature.
-    if (x.kind[u] == kChain && x.chain_edge(prev_corner(c)) && !on_segments(x.seg, pw, pa, x.p.on_line)) ok = false;
-    if (x.kind[u] == kChain && x.chain_edge(next_corner(c)) && !on_segments(x.seg, pw, pb, x.p.on_line)) ok = false;
+    if (!hair && x.kind[u] == kChain && x.chain_edge(prev_corner(c)) && !on_segments(x.seg, pw, pa, x.p.on_line)) ok = false;
+    if (!hair && x.kind[u] == kChain && x.chain_edge(next_corner(c)) && !on_segments(x.seg, pw, pb, x.p.on_line)) ok = false;
     const P3 nold = area_normal(pu, pa, pb), nnew = area_normal(pw, pa, pb);
     const double lo = norm(nold);
     // A degenerate old face has no direction to keep: the new one is held to the fan's side

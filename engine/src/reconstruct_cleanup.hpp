@@ -26,6 +26,9 @@ struct CleanupParams {
   double max_turn_deg = 20;   ///< no face may turn further than this (keeps the surface where it was)
   double max_edge = 1.6;      ///< no collapse makes an edge longer than this many l_rec
   double on_line = 0;         ///< distance within which a point lies on a feature segment
+  /// A chain vertex this close to another line vertex may merge into it even where the merged
+  /// chain edges then leave the lines by up to this much (0: never; vertices in fixed_extra never).
+  double tiny_chain = 0;
   int rounds = 6;
 };
 

@@ -255,6 +255,7 @@ Json reconstruct_report_json(const ReconstructReport& r) {
                     {"share_min_angle_20", r.share_min_angle_20},
                     {"faces_under_5", r.faces_under_5},
                     {"faces_under_5_at_fixed", r.faces_under_5_at_fixed},
+                    {"faces_under_5_on_features", r.faces_under_5_on_features},
                     {"needle_flips", r.needle_flips},
                     {"needle_collapses", r.needle_collapses},
                     {"needle_moves", r.needle_moves},

@@ -51,7 +51,10 @@ struct ReconstructReport {
   std::array<std::size_t, 9> angle_histogram{};
   double share_min_angle_20 = 0;       ///< share of the faces with every angle >= 20 degrees
   std::size_t faces_under_5 = 0;       ///< faces with an angle under 5 degrees
-  std::size_t faces_under_5_at_fixed = 0;  ///< of those, faces whose smallest angle is at a kept corner or apex
+  std::size_t faces_under_5_at_fixed = 0;  ///< of those, faces whose smallest angle is at a kept corner (other than two chain edges meet there)
+  /// Of those, faces with all three vertices on kept feature lines (lines of the input closer
+  /// together than the face: no repair can widen them without moving a feature).
+  std::size_t faces_under_5_on_features = 0;
   /// Faces whose smallest angle is under 1e-3 degrees (or exactly collinear): counted as defects.
   std::size_t degenerate_faces = 0;
   /// Edges with neither end on a feature: their length range and the share within [0.5, 1.6] l_rec.
