@@ -14,6 +14,7 @@
 #include "lode/check.hpp"
 #include "lode/error.hpp"
 #include "lode/io.hpp"
+#include "lode/points.hpp"
 #include "support/test_support.hpp"
 
 namespace fs = std::filesystem;
@@ -173,6 +174,11 @@ TEST(OmfReal, OneOfEverythingReadsThreeGeometriesAndSkipsFive) {
   EXPECT_EQ(io::read_mesh(test::real_path("omf/one_of_everything.omf"), o), p.surfaces[2].mesh);
   o.element = "no such";
   EXPECT_THROW(io::read_mesh(test::real_path("omf/one_of_everything.omf"), o), InvalidInput);
+  // The point set as points (snap --points, model --points).
+  const PointSet pts = io::read_points(test::real_path("omf/one_of_everything.omf"));
+  EXPECT_EQ(pts.x, p.point_sets[0].points.x);
+  EXPECT_EQ(pts.z, p.point_sets[0].points.z);
+  EXPECT_THROW(io::read_points(test::real_path("omf/bunny.omf")), InvalidInput);
 }
 
 TEST(OmfReal, Omf1FilesWithTheirElementNames) {

@@ -85,6 +85,18 @@ PointSet read_points_bytes(std::string_view bytes, bool obj, const std::string& 
 
 PointSet read_points(const std::filesystem::path& path) {
   const detail::FileBytes bytes = detail::read_file_bytes(path);
+  if (lower_ext_is(path, ".omf")) {
+    // Every PointSet element of the project, in order (no normals).
+    const OmfProject p = read_omf_bytes(bytes.view(), path.string());
+    PointSet out;
+    for (const OmfPointSet& s : p.point_sets) {
+      out.x.insert(out.x.end(), s.points.x.begin(), s.points.x.end());
+      out.y.insert(out.y.end(), s.points.y.begin(), s.points.y.end());
+      out.z.insert(out.z.end(), s.points.z.begin(), s.points.z.end());
+    }
+    if (out.size() == 0) detail::fail_file(path.string(), "no PointSet element with points");
+    return out;
+  }
   return read_points_bytes(bytes.view(), lower_ext_is(path, ".obj"), path.string());
 }
 

@@ -18,7 +18,8 @@ struct PointSet {
 namespace io {
 
 /// Reads points from CSV rows `x,y,z` or `x,y,z,nx,ny,nz` (header optional; separators `,` `;`
-/// tab or blanks; every row the same width) or from OBJ `v` records. Throws InvalidInput naming
+/// tab or blanks; every row the same width), from OBJ `v` records, or from the PointSet elements
+/// of an OMF file (.omf, all of them, in order). Throws InvalidInput naming
 /// the file and line for anything malformed (NaN, missing columns, mixed widths, no points).
 PointSet read_points(const std::filesystem::path& path);
 PointSet read_points_bytes(std::string_view bytes, bool obj, const std::string& name);
