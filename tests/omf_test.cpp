@@ -432,6 +432,10 @@ TEST(OmfCli, ConvertElementAndExitCodes) {
   r = test::run_lode({"convert", (dir / "outline.csv").string(), (dir / "outline.omf").string()});
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(io::read_polylines(dir / "outline.omf"), io::read_polylines(dir / "outline.csv"));
+  // An OMF of line sets only converts as polylines to a format that holds both, without --lines.
+  r = test::run_lode({"convert", (dir / "outline.omf").string(), (dir / "outline.vtp").string()});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(io::read_polylines(dir / "outline.vtp"), io::read_polylines(dir / "outline.csv"));
 }
 
 // ---- units: what the file says (GOCAD AXIS_UNIT, OMF units), --units, into reports and views ----

@@ -16,7 +16,8 @@ Command add_convert(CLI::App& root, Common& common) {
   app->add_option("input", o->in, "Input file")->required();
   app->add_option("output", o->out, "Output file")->required();
   app->add_flag("--ascii", o->ascii, "Write the ASCII variant of PLY or STL (default: binary)");
-  app->add_flag("--lines", o->lines, "Treat the input as polylines (default for .csv)");
+  app->add_flag("--lines", o->lines,
+                "Treat the input as polylines (default for .csv, and for an .omf holding line sets but no surface)");
   add_common_options(*app, common);
   add_element_option(*app, common);
   return {app, [o, &common]() {
@@ -24,8 +25,13 @@ Command add_convert(CLI::App& root, Common& common) {
             std::vector<std::filesystem::path> outs{o->out};
             if (io::format_of(o->out) == io::Format::dtm) outs.push_back(std::filesystem::path(o->out).replace_extension(".str"));
             check_outputs(outs, {o->in});
-            const bool as_lines =
+            bool as_lines =
                 o->lines || !io::holds_meshes(io::format_of(o->in)) || !io::holds_meshes(io::format_of(o->out));
+            // An OMF without surfaces (line sets only) converts as polylines without --lines.
+            if (!as_lines && io::format_of(o->in) == io::Format::omf && common.element.empty()) {
+              const io::OmfProject p = io::read_omf(o->in);
+              as_lines = p.surfaces.empty() && !p.line_sets.empty();
+            }
             if (as_lines) {
               const Polylines p = read_lines_input(o->in, common, common.element);
               io::write_polylines(p, o->out);
