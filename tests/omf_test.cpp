@@ -34,6 +34,11 @@ void write_all(const fs::path& p, const std::string& bytes) {
   out << bytes;
 }
 
+// The same bits, coordinate by coordinate (operator== on doubles would take -0.0 for 0.0).
+bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
+}
+
 // Segments a polyline set stands for: consecutive points, plus the closing one.
 std::size_t segments(const Polylines& p) {
   std::size_t n = 0;
@@ -74,7 +79,7 @@ Polylines two_lines() {
   p.add_point(500010.3, 7000001.7, 251.1);
   p.add_point(500020.9, 7000003.1, 249.75);
   p.begin_polyline(true);
-  p.add_point(500000.0, 7000010.0, 240.0);
+  p.add_point(500000.0, 7000010.0, -0.0);  // a signed zero must keep its sign
   p.add_point(500005.0, 7000015.0, 240.5);
   p.add_point(500000.0, 7000020.0, 241.0);
   p.add_point(499995.5, 7000015.0, 239.5);
@@ -218,8 +223,8 @@ TEST(OmfRoundTrip, EveryMeshFormat) {
     const fs::path omf = dir / ("via_" + ext + ".omf");
     io::write_mesh(m, omf);
     const Mesh back = io::read_mesh(omf);
-    EXPECT_EQ(back, m);  // operator== on doubles: the same values (finite, so the same bits)
-    for (std::size_t i = 0; i < m.num_vertices(); ++i) ASSERT_EQ(std::memcmp(&back.x[i], &m.x[i], 8), 0);
+    EXPECT_EQ(back.tri, m.tri);
+    EXPECT_TRUE(same_bits(back.x, m.x) && same_bits(back.y, m.y) && same_bits(back.z, m.z));
   }
 }
 
@@ -233,7 +238,9 @@ TEST(OmfRoundTrip, EveryPolylineFormat) {
     const Polylines p = io::read_polylines(in);
     const fs::path omf = dir / ("via_" + ext + ".omf");
     io::write_polylines(p, omf);
-    EXPECT_EQ(io::read_polylines(omf), p);
+    const Polylines back = io::read_polylines(omf);
+    EXPECT_EQ(back, p);
+    EXPECT_TRUE(same_bits(back.x, p.x) && same_bits(back.y, p.y) && same_bits(back.z, p.z));
   }
 }
 
