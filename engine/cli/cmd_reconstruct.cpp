@@ -58,7 +58,7 @@ Command add_reconstruct(CLI::App& root, Common& common) {
             s << o->out << ": " << r.report.output_faces << " faces, edge " << r.report.edge_mean << " (min angle "
               << r.report.min_angle_deg << " deg), Hausdorff " << r.report.hausdorff << ", volume "
               << r.report.volume_before << " -> " << r.report.volume_after << "; "
-              << "; " << 100 * r.report.share_min_angle_20 << "% of faces >= 20 deg, " << r.report.faces_under_5
+              << 100 * r.report.share_min_angle_20 << "% of faces >= 20 deg, " << r.report.faces_under_5
               << " under 5 deg; " << (r.report.valid ? "valid" : "HAS DEFECTS: " + r.report.defects);
             say(common, s.str());
             return r.report.valid ? kExitOk : kExitDefects;

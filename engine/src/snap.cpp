@@ -127,6 +127,10 @@ SnapResult snap(const Mesh& mesh, const SnapInput& in, const SnapParams& params)
   clock.stage("prepare", 0.1);
 
   UpdateParams up;
+  // A one-shot snap writes what it made and reports what is wrong (lines left, crossings),
+  // as the one-shot update does: its callers (the command, reconstruct) decide, so a result
+  // that is not valid is kept, not rolled back and thrown.
+  up.keep_invalid = true;
   up.rings = params.rings;
   up.max_distance = rep.tolerance;
   up.snap_fraction = params.snap_fraction;
