@@ -481,6 +481,11 @@ TEST(Units, FromTheFileIntoReportsAndTheView) {
                            "--units", "m", "--quiet"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(read_all(dir / "r.json").find("\"units\": \"m\""), std::string::npos);
+  // convert to OMF keeps the unit.
+  r = test::run_lode({"convert", (dir / "feet.ts").string(), (dir / "feet2.omf").string(), "--quiet"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(io::length_unit_of(dir / "feet2.omf"), "ft");
+  EXPECT_EQ(io::read_mesh(dir / "feet2.omf"), io::read_mesh(dir / "feet.ts"));
   r = test::run_lode({"check", "--mesh", (dir / "feet.ts").string(), "--units", "yd"});
   EXPECT_EQ(r.exit_code, 2);
   // The view's metadata carries the unit its legend shows.

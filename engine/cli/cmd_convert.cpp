@@ -33,15 +33,34 @@ Command add_convert(CLI::App& root, Common& common) {
               as_lines = p.surfaces.empty() && !p.line_sets.empty();
             }
             if (as_lines) {
-              const Polylines p = read_lines_input(o->in, common, common.element);
-              io::write_polylines(p, o->out);
+              Polylines p = read_lines_input(o->in, common, common.element);
+              if (io::format_of(o->out) == io::Format::omf) {
+                // OMF keeps the unit: --units, else what the input says.
+                io::OmfProject project;
+                project.name = std::filesystem::path(o->out).stem().string();
+                project.units = common.units.empty() ? io::length_unit_of(o->in) : common.units;
+                project.line_sets.push_back({project.name, "", std::move(p)});
+                io::write_omf(project, o->out);
+                p = std::move(project.line_sets[0].lines);
+              } else {
+                io::write_polylines(p, o->out);
+              }
               say(common, o->in + " -> " + o->out + ": " + std::to_string(p.num_polylines()) + " polylines, " +
                               std::to_string(p.num_points()) + " points");
             } else {
-              const Mesh m = read_mesh_input(o->in, common);
+              Mesh m = read_mesh_input(o->in, common);
               io::WriteOptions w;
               w.binary = !o->ascii;
-              io::write_mesh(m, o->out, w);
+              if (io::format_of(o->out) == io::Format::omf) {
+                io::OmfProject project;
+                project.name = std::filesystem::path(o->out).stem().string();
+                project.units = common.units.empty() ? common.file_units : common.units;
+                project.surfaces.push_back({project.name, "", std::move(m)});
+                io::write_omf(project, o->out);
+                m = std::move(project.surfaces[0].mesh);
+              } else {
+                io::write_mesh(m, o->out, w);
+              }
               say(common, o->in + " -> " + o->out + ": " + std::to_string(m.num_vertices()) + " vertices, " +
                               std::to_string(m.num_faces()) + " faces");
             }
