@@ -355,6 +355,22 @@ TEST(ReconstructQuality, FanPoleLens) {
               r.report.output_faces, r.report.share_min_angle_20, r.report.faces_under_5, r.report.hausdorff / p.edge,
               r.report.hausdorff_away_from_features / p.edge);
   EXPECT_LE(r.report.hausdorff_away_from_features, 0.5 * p.edge);
+  EXPECT_LE(r.report.hausdorff, 0.5 * p.edge);
+  // The two raised poles are apexes (0-dimensional features): output vertices at their input
+  // coordinates, to the bit.
+  EXPECT_GE(r.report.apexes, 2u);
+  EXPECT_EQ(r.report.apexes_snapped, r.report.apexes);
+  std::size_t top = 0, bottom = 0;
+  for (std::size_t v = 1; v < in.num_vertices(); ++v) {
+    if (in.z[v] > in.z[top]) top = v;
+    if (in.z[v] < in.z[bottom]) bottom = v;
+  }
+  for (std::size_t pole : {top, bottom}) {
+    bool found = false;
+    for (std::size_t v = 0; v < r.mesh.num_vertices() && !found; ++v)
+      found = r.mesh.x[v] == in.x[pole] && r.mesh.y[v] == in.y[pole] && r.mesh.z[v] == in.z[pole];
+    EXPECT_TRUE(found) << "pole " << pole;
+  }
 }
 
 // The cube at l_rec = side / 10: no needle beside its snapped edges, valid, exact.
@@ -385,6 +401,8 @@ TEST(ReconstructReal, RepairedBabbittIsValidWithoutNeedles) {
   // Faces under 5 degrees: most lie between kept feature lines closer together than l_rec
   // (their three vertices on lines); the rest, with a free vertex, are a few in 10^4.
   EXPECT_LE(r.report.faces_under_5, r.report.faces_under_5_on_features + r.report.output_faces / 2000);
+  EXPECT_EQ(r.report.apexes_snapped, r.report.apexes);
+  std::printf("babbitt: %zu apexes kept of %zu\n", r.report.apexes_snapped, r.report.apexes);
   std::printf("babbitt at %g ft: %zu faces, share >= 20 deg %.4f, under 5 deg %zu (%zu at fixed vertices), min angle %.3g, "
               "%zu between feature lines, Hausdorff %.3f l_rec (away from features %.3f)\n",
               p.edge, r.report.output_faces, r.report.share_min_angle_20, r.report.faces_under_5, r.report.faces_under_5_at_fixed,

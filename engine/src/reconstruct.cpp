@@ -204,6 +204,32 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
       si.lines.add_point(p.features.x[i], p.features.y[i], p.features.z[i]);
   }
   rep.feature_lines = si.lines.num_polylines();
+  // 0-dimensional features: vertices off the feature lines whose angle deficit marks a cone
+  // apex (the tip of a fan, a raised pole), which the level set rounds off and no crease
+  // detection flags. Deficit 2 pi - (sum of the fan's angles) >= apex_deficit: a cone of half
+  // angle a has 2 pi (1 - sin a), so 0.5 rad keeps cones sharper than ~67 degrees, and a smooth
+  // surface sampled at its own mean edge stays far below. Snapped as constraint points.
+  if (p.apex_deficit_rad > 0) {
+    std::vector<uint8_t> on_feature(input.num_vertices(), 0);
+    for (uint32_t v : fl.vertices) on_feature[v] = 1;
+    std::vector<double> angle_sum(input.num_vertices(), 0);
+    std::vector<uint8_t> interior(input.num_vertices(), 1);
+    for (uint32_t c = 0; c < input.tri.size(); ++c) {
+      const uint32_t a = input.tri[c], b = input.tri[next_corner(c)], d = input.tri[prev_corner(c)];
+      const double ux = input.x[b] - input.x[a], uy = input.y[b] - input.y[a], uz = input.z[b] - input.z[a];
+      const double vx = input.x[d] - input.x[a], vy = input.y[d] - input.y[a], vz = input.z[d] - input.z[a];
+      const double cx = uy * vz - uz * vy, cy = uz * vx - ux * vz, cz = ux * vy - uy * vx;
+      angle_sum[a] += std::atan2(std::sqrt(cx * cx + cy * cy + cz * cz), ux * vx + uy * vy + uz * vz);
+      if (ict.edge_status[c] != EdgeStatus::manifold) interior[b] = interior[d] = 0;
+    }
+    for (const uint32_t v : non_manifold_vertices(input.tri, ivc)) interior[v] = 0;
+    for (uint32_t v = 0; v < input.num_vertices(); ++v)
+      if (interior[v] && !on_feature[v] && ivc.offset[v + 1] > ivc.offset[v] &&
+          std::fabs(2 * std::numbers::pi - angle_sum[v]) >= p.apex_deficit_rad) {
+        si.points.x.push_back(input.x[v]), si.points.y.push_back(input.y[v]), si.points.z.push_back(input.z[v]);
+      }
+    rep.apexes = si.points.size();
+  }
   std::vector<uint8_t> locked;
   // Features shorter than two facets cannot be represented by the new mesh and are dropped.
   {
@@ -224,7 +250,7 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
   }
   // Snap, and where the snapped lines make faces cross (features the level set could not follow,
   // snapped from too far), leave out the lines near the crossing and snap again.
-  for (int attempt = 0; attempt < 4 && si.lines.num_polylines() > 0; ++attempt) {
+  for (int attempt = 0; attempt < 4 && si.lines.num_polylines() + si.points.size() > 0; ++attempt) {
     SnapParams sp;
     sp.tolerance = p.edge;
     sp.rings = 1;
@@ -235,8 +261,24 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     if (pairs.empty() || attempt == 3) {
       rep.features_snapped = sr.report.lines_snapped;
       rep.features_left += sr.report.lines_left.size();
+      rep.apexes_snapped = sr.report.points_snapped;
       if (pairs.empty()) m = sr.mesh;
-      else rep.features_left += rep.features_snapped, rep.features_snapped = 0;  // give up on features
+      else rep.features_left += rep.features_snapped, rep.features_snapped = 0, rep.apexes_snapped = 0;  // give up on features
+      // The apexes kept: only those the snap placed (the others are not in the mesh).
+      if (pairs.empty() && !sr.report.points_left.empty()) {
+        PointSet kept;
+        std::size_t k = 0;
+        for (std::size_t i = 0; i < si.points.size(); ++i) {
+          if (k < sr.report.points_left.size() && sr.report.points_left[k] == i) {
+            ++k;
+            continue;
+          }
+          kept.x.push_back(si.points.x[i]), kept.y.push_back(si.points.y[i]), kept.z.push_back(si.points.z[i]);
+        }
+        si.points = std::move(kept);
+      } else if (!pairs.empty()) {
+        si.points = {};
+      }
       break;
     }
     std::vector<std::array<double, 3>> bad;
@@ -279,11 +321,21 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     }
   }
   const SegmentGrid segments(seg_a, seg_b, 2 * p.edge);
-  // The feature lines' own points, as segments of length zero: the vertices kept exactly.
+  const double on_line = 1e-7 * diag;  // a vertex this close to a feature segment is on it (the snap placed it)
+  // The feature lines' own points and the apexes, as segments of length zero: the vertices kept exactly.
   std::vector<std::array<double, 3>> pts;
   for (std::size_t i = 0; i < si.lines.x.size(); ++i) pts.push_back({si.lines.x[i], si.lines.y[i], si.lines.z[i]});
+  for (std::size_t i = 0; i < si.points.size(); ++i) pts.push_back({si.points.x[i], si.points.y[i], si.points.z[i]});
+  // Vertices at those points: never moved or removed by the repairs and the relaxation.
+  auto at_points = [&](const Mesh& mm, const SegmentGrid& g) {
+    std::vector<uint8_t> at(mm.num_vertices(), 0);
+    if (g.size() > 0)
+      parallel_blocks(mm.num_vertices(), 8192, [&](std::size_t lo, std::size_t hi) {
+        for (std::size_t v = lo; v < hi; ++v) at[v] = g.distance({mm.x[v], mm.y[v], mm.z[v]}, on_line) <= on_line ? 1 : 0;
+      });
+    return at;
+  };
   const SegmentGrid points(pts, pts, 2 * p.edge);
-  const double on_line = 1e-7 * diag;  // a vertex this close to a feature segment is on it (the snap placed it)
   rec::CleanupParams cleanup;
   cleanup.l_rec = p.edge;
   cleanup.on_line = on_line;
@@ -296,7 +348,7 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     CornerTable ct = build_corner_table(m.tri, m.num_vertices());
     EditMesh em{m.x, m.y, m.z, m.tri, ct};
     std::vector<uint8_t> kind, dead, moved_here;
-    const rec::CleanupStats cs = rec::remove_needles(em, kind, dead, moved_here, segments, {}, cleanup);
+    const rec::CleanupStats cs = rec::remove_needles(em, kind, dead, moved_here, segments, at_points(m, points), cleanup);
     rep.needle_flips += cs.flips, rep.needle_collapses += cs.collapses, rep.needle_moves += cs.moves;
     std::vector<uint32_t> gone;
     for (uint32_t v = 0; v < dead.size(); ++v)
@@ -323,6 +375,11 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     if (segments.size() > 0)
       for (std::size_t v = 0; v < m.num_vertices(); ++v)
         if (segments.distance({m.x[v], m.y[v], m.z[v]}, on_line) <= on_line) locked[v] = 1;
+    // Apexes stay (the lines' own points are on the segments already).
+    {
+      const std::vector<uint8_t> at = at_points(m, points);
+      for (std::size_t v = 0; v < at.size(); ++v) locked[v] |= at[v];
+    }
     // Border vertices stay too.
     for (uint32_t c = 0; c < ct.edge_status.size(); ++c)
       if (ct.edge_status[c] != EdgeStatus::manifold) locked[m.tri[next_corner(c)]] = locked[m.tri[prev_corner(c)]] = 1;
@@ -642,12 +699,7 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
       // The input's feature vertices (and the user lines' points) stay where they are; other
       // line vertices a hundredth of l_rec from another may merge (the regions are no longer
       // needed, so chain edges that leave a line by that hair harm nothing here).
-      std::vector<uint8_t> input_point(m.num_vertices(), 0);
-      if (points.size() > 0)
-        parallel_blocks(m.num_vertices(), 8192, [&](std::size_t lo, std::size_t hi) {
-          for (std::size_t v = lo; v < hi; ++v)
-            input_point[v] = points.distance({m.x[v], m.y[v], m.z[v]}, on_line) <= on_line ? 1 : 0;
-        });
+      const std::vector<uint8_t> input_point = at_points(m, points);
       rec::CleanupParams last = cleanup;
       last.tiny_chain = 0.01 * p.edge;
       const rec::CleanupStats cs = rec::remove_needles(em, kind, dead, moved_here, segments, input_point, last);
@@ -811,15 +863,15 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
         int at = 0;
         bool collinear = false;
         for (int k = 0; k < 3; ++k) {
-          const uint32_t a = m.tri[3 * f + k], b = m.tri[3 * f + (k + 1) % 3], c = m.tri[3 * f + (k + 2) % 3];
-          const double ux = m.x[b] - m.x[a], uy = m.y[b] - m.y[a], uz = m.z[b] - m.z[a];
-          const double vx = m.x[c] - m.x[a], vy = m.y[c] - m.y[a], vz = m.z[c] - m.z[a];
+          const uint32_t va = m.tri[3 * f + k], vb = m.tri[3 * f + (k + 1) % 3], vc = m.tri[3 * f + (k + 2) % 3];
+          const double ux = m.x[vb] - m.x[va], uy = m.y[vb] - m.y[va], uz = m.z[vb] - m.z[va];
+          const double vx = m.x[vc] - m.x[va], vy = m.y[vc] - m.y[va], vz = m.z[vc] - m.z[va];
           const double lu = std::sqrt(ux * ux + uy * uy + uz * uz), lv = std::sqrt(vx * vx + vy * vy + vz * vz);
           if (lu == 0 || lv == 0) collinear = true;
           const double cs = lu > 0 && lv > 0 ? (ux * vx + uy * vy + uz * vz) / (lu * lv) : 1;
           if (cs > best_cos) best_cos = cs, at = k;
           // Edge a-b, counted once per face side; free when neither end lies on a feature.
-          if (kind[a] == rec::kFree && kind[b] == rec::kFree) {
+          if (kind[va] == rec::kFree && kind[vb] == rec::kFree) {
             ++free_edges;
             rep.edge_free_min = std::min(rep.edge_free_min, lu), rep.edge_free_max = std::max(rep.edge_free_max, lu);
             if (lu >= 0.5 * p.edge && lu <= 1.6 * p.edge) ++in_range;

@@ -234,7 +234,8 @@ Json reconstruct_report_json(const ReconstructReport& r) {
   j["sign_tests"] = r.sign_tests;
   j["sign"] = r.sign_method;
   j["features"] = {{"edges", r.feature_edges}, {"lines", r.feature_lines}, {"corners", r.feature_corners},
-                   {"snapped", r.features_snapped}, {"left", r.features_left}};
+                   {"snapped", r.features_snapped}, {"left", r.features_left},
+                   {"apexes", r.apexes}, {"apexes_snapped", r.apexes_snapped}};
   j["edges_flipped"] = r.edges_flipped;
   j["hausdorff"] = {{"two_sided", r.hausdorff}, {"input_to_output", r.hausdorff_input_to_output},
                     {"output_to_input", r.hausdorff_output_to_input}, {"away_from_features", r.hausdorff_away_from_features},

@@ -21,6 +21,9 @@ struct ReconstructParams {
   double edge = 0;               ///< l_rec, model units (> 0)
   double feature_angle_deg = 40; ///< dihedral angle above which an input edge is a crease
   Polylines features;            ///< user feature lines (snapped as well)
+  /// Vertices off the feature lines whose angle deficit |2 pi - sum of angles| is at least this
+  /// (radians) are apexes, kept as output vertices at their input coordinates (0: none).
+  double apex_deficit_rad = 0.5;
   int relax_iterations = 4;
   RunControl control;
 };
@@ -34,6 +37,7 @@ struct ReconstructReport {
   std::string sign_method;
   std::size_t feature_edges = 0, feature_lines = 0, feature_corners = 0;
   std::size_t features_snapped = 0, features_left = 0;
+  std::size_t apexes = 0, apexes_snapped = 0;  ///< 0-dimensional features found, and kept as vertices
   std::size_t edges_flipped = 0;
   /// Repairs of triangles under 20 degrees: flips, edge collapses, free vertices moved in their fan's plane.
   std::size_t needle_flips = 0, needle_collapses = 0, needle_moves = 0;
