@@ -59,8 +59,9 @@ def without_timings(report):
     return report
 
 
-def cli_report(path, drop=("command", "mesh", "lines", "out", "points", "boundary", "lock_lines")):
-    """The report `lode COMMAND --report` wrote, without its own fields (command, paths)."""
+def cli_report(path, drop=("command", "mesh", "lines", "out", "points", "boundary", "lock_lines", "units")):
+    """The report `lode COMMAND --report` wrote, without its own fields (command, paths, and the
+    units the command was given or read from the file: the Python calls take bare arrays)."""
     with open(path) as f:
         j = json.load(f)
     # Report fields named like a path option ("points", "lines") hold counts: only strings are paths.
