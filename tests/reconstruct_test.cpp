@@ -425,3 +425,41 @@ TEST(ReconstructQuality, SameBytesWhateverTheThreadCount) {
   EXPECT_TRUE(out[0].mesh == out[1].mesh);
   EXPECT_EQ(out[0].report.share_min_angle_20, out[1].report.share_min_angle_20);
 }
+
+// A machined part (an L-shaped bracket at mine coordinates: 18 sharp edges, one of them
+// concave, 12 corners) made of a few large triangles, as CAD exports are: every corner an
+// output vertex at its input coordinates, valid, no needle, within half a facet both ways.
+TEST(ReconstructQuality, CadBracketKeepsCornersAndEdges) {
+  const double x0 = 500000.25, y0 = 7000000.5, h = 60;
+  const double px[6] = {0, 100, 100, 40, 40, 0}, py[6] = {0, 0, 40, 40, 100, 100};  // counter-clockwise
+  Mesh m;
+  for (double z : {0.0, h})
+    for (int i = 0; i < 6; ++i) m.x.push_back(x0 + px[i]), m.y.push_back(y0 + py[i]), m.z.push_back(z);
+  // Caps as fans from the profile's first vertex (the L is star-shaped from it): the top one
+  // counter-clockwise from above, the bottom one reversed.
+  for (uint32_t i = 1; i + 1 < 6; ++i) {
+    m.add_face(6, 6 + i, 6 + i + 1);
+    m.add_face(0, i + 1, i);
+  }
+  for (uint32_t i = 0; i < 6; ++i) {
+    const uint32_t j = (i + 1) % 6;
+    m.add_face(i, j, 6 + j);
+    m.add_face(i, 6 + j, 6 + i);
+  }
+  ASSERT_TRUE(check(m).valid);
+  ReconstructParams p;
+  p.edge = 6;
+  const ReconstructResult r = reconstruct(m, p);
+  expect_report_matches(r, "bracket");
+  EXPECT_TRUE(r.report.valid) << r.report.defects;
+  EXPECT_EQ(r.report.feature_corners, 12u);
+  EXPECT_EQ(r.report.features_snapped, r.report.feature_lines);
+  EXPECT_EQ(r.report.faces_under_5, 0u);
+  EXPECT_GE(r.report.share_min_angle_20, 0.995);
+  EXPECT_LE(r.report.hausdorff, 0.5 * p.edge);
+  std::set<std::array<double, 3>> verts;
+  for (std::size_t v = 0; v < r.mesh.num_vertices(); ++v) verts.insert({r.mesh.x[v], r.mesh.y[v], r.mesh.z[v]});
+  for (std::size_t v = 0; v < m.num_vertices(); ++v) EXPECT_TRUE(verts.count({m.x[v], m.y[v], m.z[v]})) << "corner " << v;
+  std::printf("bracket: %zu faces, share >= 20 deg %.4f, under 5 deg %zu, Hausdorff %.3f l_rec\n", r.report.output_faces,
+              r.report.share_min_angle_20, r.report.faces_under_5, r.report.hausdorff / p.edge);
+}
