@@ -12,6 +12,8 @@ LODE_PACKAGES=(
   libsuitesparse-dev
   # The Python module (python/, pybind11) and its pytest suite (tests/python).
   pybind11-dev python3-dev python3-numpy python3-pytest
+  # VTK's own reader opens the .vtp files Lode writes in a test (tests/vtk_check.py).
+  python3-vtk9
   # The Slurm job-array test (tests/slurm_test.cpp) starts a one-node cluster on this machine:
   # slurm-wlm pulls in slurmctld, slurmd and the client commands; munge authenticates them.
   slurm-wlm munge
