@@ -29,13 +29,20 @@ struct TValue {
   uint8_t type = kStop;
   int64_t i = 0;  // integers and booleans
   std::string_view s;
-  std::vector<std::pair<int16_t, TValue>> fields;  // struct
-  std::vector<TValue> items;                       // list / set (maps are skipped)
+  // A struct's fields as two parallel lists: a vector of pairs holding TValue would need TValue
+  // complete where it is declared (clang refuses it; a vector of TValue itself is allowed).
+  std::vector<int16_t> field_ids;
+  std::vector<TValue> fields;  // struct
+  std::vector<TValue> items;   // list / set (maps are skipped)
 
   const TValue* field(int16_t id) const {
-    for (const auto& [fid, v] : fields)
-      if (fid == id) return &v;
+    for (std::size_t k = 0; k < field_ids.size(); ++k)
+      if (field_ids[k] == id) return &fields[k];
     return nullptr;
+  }
+  void add_field(int16_t id, TValue v) {
+    field_ids.push_back(id);
+    fields.push_back(std::move(v));
   }
   int64_t int_or(int16_t id, int64_t fallback) const {
     const TValue* v = field(id);
@@ -66,9 +73,9 @@ class ThriftReader {
         TValue f;
         f.type = kTrue;
         f.i = type == kTrue ? 1 : 0;
-        v.fields.emplace_back(id, std::move(f));
+        v.add_field(id, std::move(f));
       } else {
-        v.fields.emplace_back(id, value(type, depth + 1));
+        v.add_field(id, value(type, depth + 1));
       }
       if (v.fields.size() > 4096) fail("a Thrift structure with too many fields");
     }
