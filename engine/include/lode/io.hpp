@@ -52,7 +52,7 @@ struct WriteOptions {
   bool binary = true;
   /// Per-vertex arrays for .vtp / .vtu (InvalidInput for any other format, or a size that is not
   /// the vertex count).
-  std::vector<PointData> point_data;
+  std::vector<PointData> point_data{};
 };
 
 /// Options of a read, for the formats that hold several objects (OMF).
