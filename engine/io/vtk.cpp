@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <type_traits>
 #include <cstring>
 
 #include "engine/io/io_detail.hpp"
@@ -413,7 +414,14 @@ class VtpReader {
     for (std::size_t i = 0; i < count; ++i) {
       const char* p = raw.data() + i * width;
       if (is_float) {
-        out[i] = static_cast<T>(width == 4 ? double{load_le<float>(p)} : load_le<double>(p));
+        const double d = width == 4 ? double{load_le<float>(p)} : load_le<double>(p);
+        if constexpr (std::is_integral_v<T>) {
+          // An index array written as floats: only whole numbers in range are indices (a cast
+          // of anything else is undefined).
+          if (!(d >= -9.0e18 && d <= 9.0e18) || d != std::floor(d))
+            fail_file(name_, what + ": value " + std::to_string(d) + " is not an index");
+        }
+        out[i] = static_cast<T>(d);
       } else {
         int64_t v = 0;
         switch (width) {
