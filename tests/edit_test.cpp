@@ -31,6 +31,14 @@ void expect_consistent(const Mesh& m, const CornerTable& ct) {
   }
 }
 
+// After roll_back: the mesh and its table bit for bit as they were.
+void expect_restored(const Mesh& m, const CornerTable& ct, const Mesh& before, const CornerTable& ct_before) {
+  EXPECT_TRUE(m == before);
+  EXPECT_EQ(ct.opp, ct_before.opp);
+  EXPECT_EQ(ct.vcorner, ct_before.vcorner);
+  EXPECT_EQ(ct.edge_status, ct_before.edge_status);
+}
+
 Mesh grid(int n) {
   Mesh m;
   for (int j = 0; j <= n; ++j)
@@ -73,10 +81,7 @@ TEST(Edit, SplitsAndFlipsKeepTheCornerTableExact) {
     expect_consistent(m, ct);
     EXPECT_GT(flips, 5u);
     roll_back(em, j);
-    EXPECT_TRUE(m == before);
-    EXPECT_EQ(ct.opp, ct_before.opp);
-    EXPECT_EQ(ct.vcorner, ct_before.vcorner);
-    EXPECT_EQ(ct.edge_status, ct_before.edge_status);
+    expect_restored(m, ct, before, ct_before);
   }
 }
 
@@ -151,10 +156,7 @@ TEST(Edit, CollapsesAndCompactionKeepTheCornerTableExact) {
   EXPECT_EQ(kept, made - dead.size());
   for (uint32_t v = 0; v < m.num_vertices(); ++v) EXPECT_GT(for_each_fan_corner(ct, v, [](uint32_t) {}), 2u) << v;
   roll_back(em, j);
-  EXPECT_TRUE(m == before);
-  EXPECT_EQ(ct.opp, ct_before.opp);
-  EXPECT_EQ(ct.vcorner, ct_before.vcorner);
-  EXPECT_EQ(ct.edge_status, ct_before.edge_status);
+  expect_restored(m, ct, before, ct_before);
 }
 
 TEST(Edit, CollapseRefusesWhatWouldBreakTheMesh) {
