@@ -61,6 +61,7 @@ def read_csv_points(path):
 
 # The created faces' angle histograms of the valid edits (summed at the end).
 QUALITY = []
+INHERITED = []  # (created under 20, under 5) the input had as bad there, per valid edit
 
 
 def run(cmd):
@@ -101,9 +102,9 @@ def one_edit(args, mesh, axis, frac, offset, work, extra):
     missing = sum(1 for p in read_csv_points(lines) if p not in outset)
     if report["snap_ratio"] != 1:
         problems.append(f"snap_ratio {report['snap_ratio']}")
-    merged = report["crossings_merged"]["max_gap"]
-    if report["max_snap_gap"] > 1e-3 + 0.5 * merged:
-        problems.append(f"max_snap_gap {report['max_snap_gap']:.3g} (merges closed at most {merged:.3g})")
+    merged = report["crossings_merged"]["max_gap_m"]
+    if report["max_snap_gap_m"] > 1e-3 + 0.5 * merged:
+        problems.append(f"max_snap_gap {report['max_snap_gap_m']:.3g} m (merges closed at most {merged:.3g} m)")
     changed = sum(1 for a, b in zip(vin, vout) if a != b)
     if changed > report["roi_vertices"]:
         problems.append(f"{changed} input vertices changed, more than the ROI's {report['roi_vertices']}")
@@ -116,10 +117,12 @@ def one_edit(args, mesh, axis, frac, offset, work, extra):
         return tag, "FAIL", problems
     created = report["quality"]["created_faces"]
     QUALITY.append(created["histogram_deg"])
+    q = report["quality"]
+    INHERITED.append((q["created_below_20_deg_inherited"], q["created_below_5_deg_inherited"]))
     h = created["histogram_deg"]
     low = h["0-5"] + h["5-10"] + h["10-20"]
     return tag, "ok", [f"roi {report['roi_vertices']} moved {report['vertices_moved']} "
-                       f"gap {report['max_snap_gap']:.1e} drawn points not vertices {missing}; "
+                       f"gap {report['max_snap_gap_m']:.1e} m drawn points not vertices {missing}; "
                        f"created faces {created['faces']}: {low} under 20 deg, {h['0-5']} under 5"]
 
 
@@ -182,6 +185,11 @@ def main():
         low = total["0-5"] + total["5-10"] + total["10-20"]
         print(f"faces the valid edits created: {n}, {100 * (n - low) / max(n, 1):.2f}% with every angle >= 20 deg, "
               f"{total['0-5']} under 5 deg")
+        i20 = sum(i for i, _ in INHERITED)
+        i5 = sum(i for _, i in INHERITED)
+        print(f"  where the input had no face as bad at their vertices (the inherited ones aside: {i20} under 20, "
+              f"{i5} under 5): {100 * (n - (low - i20)) / max(n, 1):.2f}% with every angle >= 20 deg, "
+              f"{total['0-5'] - i5} under 5 deg")
     return 0 if (share >= args.min_pass and bad == 0) else 1
 
 

@@ -427,7 +427,7 @@ TEST(ModelCli, WritesTheModelAndItsReport) {
   const lode::CheckReport c = lode::check(m);
   EXPECT_TRUE(c.closed && c.manifold && c.self_intersecting_pairs == 0);
   const std::string rep = lode::test::read_text(dir / "report.json");
-  for (const char* key : {"\"patches\"", "\"band_voxels\"", "\"point_snap_ratio\"", "\"max_gap\"", "\"timings_s\"",
+  for (const char* key : {"\"patches\"", "\"band_voxels\"", "\"point_snap_ratio\"", "\"max_gap_m\"", "\"timings_s\"",
                           "\"self_intersecting_pairs\""})
     EXPECT_NE(rep.find(key), std::string::npos) << key;
 }

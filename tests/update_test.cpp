@@ -269,8 +269,8 @@ TEST(UpdateCli, WritesOutputAndReportOrNothing) {
   EXPECT_EQ(ok.exit_code, 0) << ok.err;
   const auto j = nlohmann::json::parse(test::read_text(tmp / "r.json"));
   for (const char* key : {"input", "output", "polylines", "samples", "deformation_points", "roi_vertices",
-                          "vertices_moved", "max_displacement", "max_snap_gap", "snap_ratio", "volume_before",
-                          "volume_after", "output_valid", "timings_s"})
+                          "vertices_moved", "max_displacement_m", "max_snap_gap_m", "snap_ratio", "volume_before_m3",
+                          "volume_after_m3", "output_valid", "timings_s"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_EQ(j["snap_ratio"].get<double>(), 1.0);
   EXPECT_TRUE(j["timings_s"].contains("total"));

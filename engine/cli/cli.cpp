@@ -77,8 +77,10 @@ void add_common_options(CLI::App& app, Common& common) {
 }
 
 void add_element_option(CLI::App& app, Common& common) {
-  app.add_option("--element", common.element,
-                 "OMF input: the surface to read, by name or #N (default: the file's only surface)");
+  app.add_option("--element", common.elements,
+                 "OMF inputs: the element to read, by name or #N (the N-th of its kind); repeat for several. Each "
+                 "input reads the named elements of its kind (default: the only surface, every line set, every "
+                 "point set)");
 }
 
 std::string units(const Common& common) {
@@ -86,25 +88,40 @@ std::string units(const Common& common) {
   return common.file_units.empty() ? "m" : common.file_units;
 }
 
-Mesh read_mesh_input(const std::string& path, Common& common) {
+namespace {
+
+// Runs one read through the command's element picker, then prints its warnings and takes the
+// file's unit when none was taken yet.
+template <class Read>
+auto read_input(const std::string& path, Common& common, Read read) {
+  if (!common.picker) common.picker.emplace(common.elements);
   std::vector<std::string> warnings;
-  io::ReadOptions options;
-  options.element = common.element;
-  options.warnings = &warnings;
-  Mesh mesh = io::read_mesh(path, options);
+  auto value = read(*common.picker, &warnings);
   for (const std::string& w : warnings) say(common, "warning: " + w);
   if (common.file_units.empty()) common.file_units = io::length_unit_of(path);
-  return mesh;
+  return value;
 }
 
-Polylines read_lines_input(const std::string& path, const Common& common, const std::string& element) {
-  std::vector<std::string> warnings;
-  io::ReadOptions options;
-  options.element = element;
-  options.warnings = &warnings;
-  Polylines lines = io::read_polylines(path, options);
-  for (const std::string& w : warnings) say(common, "warning: " + w);
-  return lines;
+}  // namespace
+
+Mesh read_mesh_input(const std::string& path, Common& common) {
+  return read_input(path, common, [&](io::ElementPicker& p, std::vector<std::string>* w) { return p.read_mesh(path, w); });
+}
+
+Polylines read_lines_input(const std::string& path, Common& common) {
+  return read_input(path, common,
+                    [&](io::ElementPicker& p, std::vector<std::string>* w) { return p.read_polylines(path, w); });
+}
+
+PointSet read_points_input(const std::string& path, Common& common) {
+  return read_input(path, common,
+                    [&](io::ElementPicker& p, std::vector<std::string>* w) { return p.read_points(path, w); });
+}
+
+void check_elements(Common& common) {
+  if (common.elements.empty()) return;
+  if (!common.picker) common.picker.emplace(common.elements);
+  common.picker->check();
 }
 
 void write_report(const std::filesystem::path& path, const Json& report) {

@@ -13,10 +13,12 @@
 
 #include "engine/src/report_json.hpp"
 #include "lode/control.hpp"
+#include "lode/io.hpp"
 #include "lode/mesh.hpp"
 #include "lode/view.hpp"
 
 #include <mutex>
+#include <optional>
 #include <string_view>
 
 namespace lode::cli {
@@ -33,8 +35,11 @@ struct Common {
   /// Given to every pipeline: the cancel flag is raised by SIGINT/SIGTERM, so an interrupted run
   /// stops at its next stage boundary and writes nothing (exit 130).
   RunControl control;
-  /// --element NAME of the commands that read a mesh: the OMF element to read.
-  std::string element;
+  /// --element NAME (repeatable) of the commands that read a mesh, lines or points: the OMF
+  /// elements to read, each input taking those of its kind (io::ElementPicker, made at the first
+  /// read).
+  std::vector<std::string> elements;
+  std::optional<io::ElementPicker> picker;
   /// --units m|ft ("" unless given), and the unit the first mesh read declares (GOCAD AXIS_UNIT,
   /// OMF units; "" when none): units() picks the option, else the file's, else metres.
   std::string units, file_units;
@@ -42,13 +47,21 @@ struct Common {
 
 /// The model's length unit for reports and views: --units, else what the input mesh says, else "m".
 std::string units(const Common& common);
+/// The key suffixes of that unit for the reports (report_json.hpp: max_gap_m, area_m2, volume_m3).
+inline reports::Units report_units(const Common& common) { return {units(common)}; }
 
-/// Adds --element NAME (the surface to read from an OMF file) to a command that reads a mesh.
+/// Adds --element NAME (repeatable: the OMF elements to read) to a command that reads a mesh,
+/// lines or points.
 void add_element_option(CLI::App& app, Common& common);
-/// Reads a mesh (--element applies) or polylines (every line set of an OMF merged; `element`
-/// for convert), printing what the read skipped (OMF elements, attributes) unless --quiet.
+/// Read a mesh, polylines or points, --element applying as io::ElementPicker says (an OMF input
+/// without a name of its kind: its only surface, every line set, every point set), printing what
+/// the read skipped (OMF elements, attributes) unless --quiet. The first input that declares a
+/// length unit gives units() its default.
 Mesh read_mesh_input(const std::string& path, Common& common);
-Polylines read_lines_input(const std::string& path, const Common& common, const std::string& element = {});
+Polylines read_lines_input(const std::string& path, Common& common);
+PointSet read_points_input(const std::string& path, Common& common);
+/// After a command's reads: InvalidInput for an --element name that no input read.
+void check_elements(Common& common);
 
 inline constexpr int kExitInterrupted = 130;
 

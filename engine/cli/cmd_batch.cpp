@@ -32,23 +32,25 @@ std::vector<std::string> param_list(const BatchJob& job, std::string_view name) 
 std::string job_report(const BatchJob& job, const BatchJobResult& r) {
   Json j;
   j["command"] = job.command;
+  j["units"] = r.units;
+  const reports::Units u{r.units};
   Json timings = timings_json(r.timings_s);
   if (const auto* c = std::get_if<CheckReport>(&r.details)) {
     j["mesh"] = param_text(job, "mesh");
-    j.update(check_report_json(*c));
-  } else if (const auto* u = std::get_if<UpdateReport>(&r.details)) {
+    j.update(check_report_json(*c, u));
+  } else if (const auto* up = std::get_if<UpdateReport>(&r.details)) {
     j["mesh"] = param_text(job, "mesh");
     j["lines"] = param_text(job, "lines");
     j["out"] = param_text(job, "out");
-    j.update(update_report_json(*u));
+    j.update(update_report_json(*up, u));
   } else if (const auto* s = std::get_if<SnapReport>(&r.details)) {
     j["mesh"] = param_text(job, "mesh");
     j["out"] = param_text(job, "out");
-    j.update(snap_report_json(*s));
+    j.update(snap_report_json(*s, u));
   } else if (const auto* p = std::get_if<RepairReport>(&r.details)) {
     j["mesh"] = param_text(job, "mesh");
     j["out"] = param_text(job, "out");
-    j.update(repair_report_json(*p));
+    j.update(repair_report_json(*p, u));
   } else if (const auto* l = std::get_if<LoftReport>(&r.details)) {  // as cmd_loft.cpp writes it
     j["lines"] = param_text(job, "lines");
     j["out"] = param_text(job, "out");
@@ -79,15 +81,15 @@ std::string job_report(const BatchJob& job, const BatchJobResult& r) {
     };
     if (!param_text(job, "lock-lines").empty()) {
       j["lock_lines"] = param_text(job, "lock-lines");
-      j["lock_distance"] = number("lock-distance");
+      j[u.len("lock_distance")] = number("lock-distance");
     }
     j["ratio"] = number("ratio");
     const Json faces = number("faces");
     j["faces"] = faces.is_null() ? faces : Json(static_cast<uint64_t>(faces.get<double>()));
-    j["max_error_limit"] = number("max-error");
+    j[u.len("max_error_limit")] = number("max-error");
     const Json angle = number("feature-angle");
     j["feature_angle_deg"] = angle.is_null() ? Json(SimplifyParams{}.feature_angle_deg) : angle;
-    j.update(simplify_report_json(si->report, si->output_check));
+    j.update(simplify_report_json(si->report, si->output_check, u));
   } else if (const auto* cv = std::get_if<ConvertReport>(&r.details)) {
     j["input"] = param_text(job, "input");
     j["out"] = param_text(job, "output");

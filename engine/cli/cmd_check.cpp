@@ -8,12 +8,13 @@
 
 namespace lode::cli {
 
-std::string check_summary(const CheckReport& r) {
+std::string check_summary(const CheckReport& r, const std::string& unit) {
   std::ostringstream s;
   s << r.vertices << " vertices, " << r.faces << " faces, " << r.components << " component(s); ";
   if (r.valid) {
     s << "valid closed manifold";
     if (!r.oriented) s << " (mixed face order: " << r.faces_to_flip << " faces to flip)";
+    s << ';';
   } else {
     s << "defects:";
     auto item = [&](std::size_t n, const char* what) {
@@ -32,7 +33,7 @@ std::string check_summary(const CheckReport& r) {
     s << ';';
   }
   s.precision(10);
-  s << " volume " << r.volume << ", area " << r.area;
+  s << " volume " << r.volume << ' ' << unit << "^3, area " << r.area << ' ' << unit << "^2";
   return s.str();
 }
 
@@ -54,6 +55,7 @@ Command add_check(CLI::App& root, Common& common) {
   return {app, [o, &common]() {
             check_outputs({o->report}, {o->mesh});
             const Mesh mesh = read_mesh_input(o->mesh, common);
+            check_elements(common);
             CheckParams p;
             p.self_intersections = !o->no_self;
             p.max_listed = o->max_listed;
@@ -65,10 +67,10 @@ Command add_check(CLI::App& root, Common& common) {
               j["command"] = "check";
               j["units"] = units(common);
               j["mesh"] = o->mesh;
-              j.update(check_report_json(r));
+              j.update(check_report_json(r, report_units(common)));
               write_report(o->report, j);
             }
-            say(common, o->mesh + ": " + check_summary(r));
+            say(common, o->mesh + ": " + check_summary(r, units(common)));
             if (!o->report.empty()) say(common, "report: " + o->report);
             return r.valid ? kExitOk : kExitDefects;
           }};

@@ -27,18 +27,17 @@ Command add_convert(CLI::App& root, Common& common) {
             check_outputs(outs, {o->in});
             bool as_lines =
                 o->lines || !io::holds_meshes(io::format_of(o->in)) || !io::holds_meshes(io::format_of(o->out));
-            // An OMF without surfaces (line sets only) converts as polylines without --lines.
-            if (!as_lines && io::format_of(o->in) == io::Format::omf && common.element.empty()) {
-              const io::OmfProject p = io::read_omf(o->in);
-              as_lines = p.surfaces.empty() && !p.line_sets.empty();
-            }
+            // An OMF input converts as polylines without --lines when --element names a line set and
+            // no surface, or, without --element, when it holds line sets but no surface.
+            if (!as_lines) as_lines = io::ElementPicker(common.elements).holds_only_polylines(o->in);
             if (as_lines) {
-              Polylines p = read_lines_input(o->in, common, common.element);
+              Polylines p = read_lines_input(o->in, common);
+              check_elements(common);
               if (io::format_of(o->out) == io::Format::omf) {
                 // OMF keeps the unit: --units, else what the input says.
                 io::OmfProject project;
                 project.name = std::filesystem::path(o->out).stem().string();
-                project.units = common.units.empty() ? io::length_unit_of(o->in) : common.units;
+                project.units = common.units.empty() ? common.file_units : common.units;
                 project.line_sets.push_back({project.name, "", std::move(p)});
                 io::write_omf(project, o->out);
                 p = std::move(project.line_sets[0].lines);
@@ -49,6 +48,7 @@ Command add_convert(CLI::App& root, Common& common) {
                               std::to_string(p.num_points()) + " points");
             } else {
               Mesh m = read_mesh_input(o->in, common);
+              check_elements(common);
               io::WriteOptions w;
               w.binary = !o->ascii;
               if (io::format_of(o->out) == io::Format::omf) {

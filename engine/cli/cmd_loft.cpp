@@ -24,6 +24,7 @@ Command add_loft(CLI::App& root, Common& common) {
   app->add_flag("--no-resample", o->no_resample, "Use the strings' points only");
   app->add_option("--report", o->report, "Write the JSON report here");
   add_common_options(*app, common);
+  add_element_option(*app, common);
   return {app, [o, &common]() {
             check_outputs({o->out, o->report}, {o->lines});
             (void)io::format_of(o->out);
@@ -33,7 +34,9 @@ Command add_loft(CLI::App& root, Common& common) {
                                                 : LoftRule::min_area;
             p.resample = !o->no_resample;
             LoftReport r;
-            const Mesh m = loft(read_lines_input(o->lines, common), p, r);
+            const Polylines strings = read_lines_input(o->lines, common);
+            check_elements(common);
+            const Mesh m = loft(strings, p, r);
             io::write_mesh(m, o->out);
             if (!o->report.empty()) {
               Json j;
@@ -70,12 +73,14 @@ Command add_splice(CLI::App& root, Common& common) {
   app->add_option("--out", o->out, "Output mesh")->required();
   app->add_option("--report", o->report, "Write the JSON report here");
   add_common_options(*app, common);
+  add_element_option(*app, common);
   return {app, [o, &common]() {
             std::vector<std::filesystem::path> ins(o->meshes.begin(), o->meshes.end());
             check_outputs({o->out, o->report}, ins);
             (void)io::format_of(o->out);
             std::vector<Mesh> ms;
             for (const auto& p : o->meshes) ms.push_back(read_mesh_input(p, common));
+            check_elements(common);
             SpliceReport r;
             const Mesh m = splice(ms, o->p, r);
             io::write_mesh(m, o->out);

@@ -32,15 +32,17 @@ Command add_model(CLI::App& root, Common& common) {
   app->add_option("--out", o->out, "Output mesh")->required();
   app->add_option("--report", o->report, "Write the JSON report here");
   add_common_options(*app, common);
+  add_element_option(*app, common);
   return {app, [o, &common]() {
             if (o->points.empty() && o->lines.empty())
               throw InvalidInput("model: give --points or --lines (the data to interpolate)");
             check_outputs({o->out, o->report}, {o->points, o->lines, o->boundary});
             (void)io::format_of(o->out);
             ImplicitModelInput in;
-            if (!o->points.empty()) in.points = io::read_points(o->points);
+            if (!o->points.empty()) in.points = read_points_input(o->points, common);
             if (!o->lines.empty()) in.lines = read_lines_input(o->lines, common);
             if (!o->boundary.empty()) in.boundaries = read_lines_input(o->boundary, common);
+            check_elements(common);
             o->p.snap = !o->no_snap;
             o->p.control = common.control;
             const ImplicitModelResult r = implicit_model(in, o->p);
@@ -54,7 +56,7 @@ Command add_model(CLI::App& root, Common& common) {
               j["lines"] = o->lines;
               j["boundary"] = o->boundary;
               j["out"] = o->out;
-              j.update(model_report_json(r.report));
+              j.update(model_report_json(r.report, report_units(common)));
               write_report(o->report, j);
             }
             const ImplicitModelReport& s = r.report;
@@ -66,7 +68,7 @@ Command add_model(CLI::App& root, Common& common) {
               << s.constraints_off_surface << " constraints (" << s.patches << " patches, " << s.band_voxels
               << " band voxels)";
             if (s.snapped)
-              t << "; snap ratio points " << s.point_snap_ratio << ", lines " << s.line_snap_ratio << ", max gap " << s.max_gap;
+              t << "; snap ratio points " << s.point_snap_ratio << ", lines " << s.line_snap_ratio << ", max gap " << s.max_gap << ' ' << units(common);
             t << "; " << (valid ? "closed manifold, no self-intersections" : "HAS DEFECTS");
             say(common, t.str());
             return valid && all ? kExitOk : kExitDefects;

@@ -26,22 +26,25 @@ Command add_reconstruct(CLI::App& root, Common& common) {
   app->add_option("--report", o->report, "Write the JSON report here");
   add_view_option(*app, o->view);
   add_common_options(*app, common);
+  add_element_option(*app, common);
   return {app, [o, &common]() {
             check_outputs({o->out, o->report, o->view}, {o->mesh, o->features});
             (void)io::format_of(o->out);
             check_view_output(o->view);
-            const Mesh mesh = io::read_mesh(o->mesh);
-            if (!o->features.empty()) o->p.features = io::read_polylines(o->features);
+            const Mesh mesh = read_mesh_input(o->mesh, common);
+            if (!o->features.empty()) o->p.features = read_lines_input(o->features, common);
+            check_elements(common);
             o->p.control = common.control;
             check_memory(common, mesh.num_vertices(), mesh.num_faces(), "reconstruct");
             const ReconstructResult r = reconstruct(mesh, o->p);
             if (common.control.cancel && common.control.cancel->load()) throw Cancelled("reconstruct: interrupted");
             Json j;
             j["command"] = "reconstruct";
+            j["units"] = units(common);
             j["mesh"] = o->mesh;
             j["out"] = o->out;
-            j["edge"] = o->p.edge;
-            j.update(reconstruct_report_json(r.report));
+            j[report_units(common).len("edge")] = o->p.edge;
+            j.update(reconstruct_report_json(r.report, report_units(common)));
             std::string page;
             if (!o->view.empty()) {
               ViewInput v{&r.mesh, &mesh, {}, nullptr, j.dump(),
@@ -55,9 +58,10 @@ Command add_reconstruct(CLI::App& root, Common& common) {
             if (!o->view.empty()) io::write_file_atomically(o->view, page);
             std::ostringstream s;
             s.precision(6);
-            s << o->out << ": " << r.report.output_faces << " faces, edge " << r.report.edge_mean << " (min angle "
-              << r.report.min_angle_deg << " deg), Hausdorff " << r.report.hausdorff << ", volume "
-              << r.report.volume_before << " -> " << r.report.volume_after << "; "
+            const std::string unit = units(common);
+            s << o->out << ": " << r.report.output_faces << " faces, edge " << r.report.edge_mean << ' ' << unit
+              << " (min angle " << r.report.min_angle_deg << " deg), Hausdorff " << r.report.hausdorff << ' ' << unit
+              << ", volume " << r.report.volume_before << " -> " << r.report.volume_after << ' ' << unit << "^3; "
               << 100 * r.report.share_min_angle_20 << "% of faces >= 20 deg, " << r.report.faces_under_5
               << " under 5 deg; " << (r.report.valid ? "valid" : "HAS DEFECTS: " + r.report.defects);
             say(common, s.str());

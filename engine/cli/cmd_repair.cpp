@@ -37,6 +37,7 @@ Command add_repair(CLI::App& root, Common& common) {
             o->p.fill_holes = !o->no_holes;
             o->p.resolve_self_intersections = !o->no_self;
             const Mesh mesh = read_mesh_input(o->mesh, common);
+            check_elements(common);
             o->p.control = common.control;
             check_memory(common, mesh.num_vertices(), mesh.num_faces(), "repair");
             const RepairResult r = repair(mesh, o->p);
@@ -48,7 +49,7 @@ Command add_repair(CLI::App& root, Common& common) {
               j["units"] = units(common);
               j["mesh"] = o->mesh;
               j["out"] = o->out;
-              j.update(repair_report_json(r.report));
+              j.update(repair_report_json(r.report, report_units(common)));
               write_report(o->report, j);
             }
             std::ostringstream s;

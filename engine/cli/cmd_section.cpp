@@ -78,6 +78,7 @@ Command add_section(CLI::App& root, Common& common) {
             ProgressBar bar(common, "section");
             if (bar.enabled()) p.control.progress = bar.callback();
             const Mesh m = read_mesh_input(o->mesh, common);
+            check_elements(common);
             const SectionResult r = section(m, p);
             bar.finish();
             io::write_polylines(r.lines, o->out);
@@ -87,7 +88,7 @@ Command add_section(CLI::App& root, Common& common) {
               j["units"] = units(common);
               j["mesh"] = o->mesh;
               j["out"] = o->out;
-              j.update(section_report_json(r.report, p));
+              j.update(section_report_json(r.report, p, report_units(common)));
               write_report(o->report, j);
             }
             say(common, o->out + ": " + std::to_string(r.report.polylines) + " section lines (" +

@@ -13,7 +13,7 @@
 
 namespace lode::cli {
 
-std::string simplify_summary(const SimplifyReport& r, const CheckReport& out) {
+std::string simplify_summary(const SimplifyReport& r, const CheckReport& out, const std::string& unit) {
   std::ostringstream s;
   s.precision(6);
   s << r.input_faces << " -> " << r.output_faces << " faces";
@@ -22,7 +22,7 @@ std::string simplify_summary(const SimplifyReport& r, const CheckReport& out) {
     << r.locked_by_lines << " near lines, " << r.locked_features << " on features, " << r.locked_borders
     << " on borders); " << r.collapses << " collapses in " << r.rounds << " rounds, refused: " << r.refused_link
     << " link, " << r.refused_flip << " flip, " << r.refused_quality << " quality, " << r.refused_self_intersection
-    << " self-intersection, " << r.refused_error << " over the error bound; max error " << r.max_error << "; output "
+    << " self-intersection, " << r.refused_error << " over the error bound; max error " << r.max_error << ' ' << unit << "; output "
     << (simplify_has_defects(out) ? "HAS DEFECTS" : (out.valid ? "valid" : "without new defects")) << "; "
     << r.timings_s.back().second << " s";
   return s.str();
@@ -93,6 +93,7 @@ Command add_simplify(CLI::App& root, Common& common) {
               p.lock_lines = read_lines_input(o->lock_lines, common);
               p.lock_distance = o->lock_distance;
             }
+            check_elements(common);
             SimplifyResult r = simplify(mesh, p);
             io::write_mesh(r.mesh, o->out);
             const CheckReport out = check(r.mesh);
@@ -104,16 +105,16 @@ Command add_simplify(CLI::App& root, Common& common) {
               j["out"] = o->out;
               if (!o->lock_lines.empty()) {
                 j["lock_lines"] = o->lock_lines;
-                j["lock_distance"] = o->lock_distance;
+                j[report_units(common).len("lock_distance")] = o->lock_distance;
               }
               j["ratio"] = o->ratio >= 0 ? Json(o->ratio) : Json(nullptr);
               j["faces"] = o->faces > 0 ? Json(o->faces) : Json(nullptr);
-              j["max_error_limit"] = o->max_error >= 0 ? Json(o->max_error) : Json(nullptr);
+              j[report_units(common).len("max_error_limit")] = o->max_error >= 0 ? Json(o->max_error) : Json(nullptr);
               j["feature_angle_deg"] = p.feature_angle_deg;
-              j.update(simplify_report_json(r.report, out));
+              j.update(simplify_report_json(r.report, out, report_units(common)));
               write_report(o->report, j);
             }
-            say(common, o->out + ": " + simplify_summary(r.report, out));
+            say(common, o->out + ": " + simplify_summary(r.report, out, units(common)));
             if (!o->report.empty()) say(common, "report: " + o->report);
             return r.report.target_reached && !simplify_has_defects(out) ? kExitOk : kExitDefects;
           }};

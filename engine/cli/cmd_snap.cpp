@@ -44,9 +44,10 @@ Command add_snap(CLI::App& root, Common& common) {
             o->p.clip = !o->no_clip;
             const Mesh mesh = read_mesh_input(o->mesh, common);
             SnapInput in;
-            if (!o->points.empty()) in.points = io::read_points(o->points);
+            if (!o->points.empty()) in.points = read_points_input(o->points, common);
             if (!o->lines.empty()) in.lines = read_lines_input(o->lines, common);
             if (!o->boundary.empty()) in.boundaries = read_lines_input(o->boundary, common);
+            check_elements(common);
             o->p.control = common.control;
             check_memory(common, mesh.num_vertices(), mesh.num_faces(), "snap");
             const SnapResult r = snap(mesh, in, o->p);
@@ -56,7 +57,7 @@ Command add_snap(CLI::App& root, Common& common) {
             j["units"] = units(common);
             j["mesh"] = o->mesh;
             j["out"] = o->out;
-            j.update(snap_report_json(r.report));
+            j.update(snap_report_json(r.report, report_units(common)));
             std::string page;
             if (!o->view.empty()) {
               ViewInput v{&r.mesh, &mesh, {}, o->points.empty() ? nullptr : &in.points, j.dump(),
@@ -72,7 +73,7 @@ Command add_snap(CLI::App& root, Common& common) {
             std::ostringstream t;
             t << o->out << ": snapped " << s.points_snapped << "/" << s.points << " points, " << s.lines_snapped << "/"
               << s.lines << " lines, " << s.boundaries_snapped << "/" << s.boundaries << " boundaries within "
-              << s.tolerance << "; max gap " << s.max_gap << "; faces " << s.input_faces << " -> " << s.faces_after_snap
+              << s.tolerance << ' ' << units(common) << "; max gap " << s.max_gap << ' ' << units(common) << "; faces " << s.input_faces << " -> " << s.faces_after_snap
               << " -> " << s.faces_after_clip;
             say(common, t.str());
             const bool all = s.points_left.empty() && s.lines_left.empty() && s.boundaries_left.empty();
@@ -104,20 +105,21 @@ Command add_clip(CLI::App& root, Common& common) {
             const Mesh mesh = read_mesh_input(o->mesh, common);
             SnapInput in;
             in.boundaries = read_lines_input(o->boundary, common);
+            check_elements(common);
             o->p.control = common.control;
             check_memory(common, mesh.num_vertices(), mesh.num_faces(), "clip");
             const SnapResult r = snap(mesh, in, o->p);
             if (common.control.cancel && common.control.cancel->load()) throw Cancelled("clip: interrupted");
             if (!r.report.boundaries_left.empty())
               throw ConstraintError("clip: boundary " + std::to_string(r.report.boundaries_left.front()) +
-                                    " lies farther than the tolerance " + std::to_string(r.report.tolerance) +
-                                    " from the mesh; nothing was clipped or written");
+                                    " lies farther than the tolerance " + std::to_string(r.report.tolerance) + " " +
+                                    units(common) + " from the mesh; nothing was clipped or written");
             Json j;
             j["command"] = "clip";
             j["units"] = units(common);
             j["mesh"] = o->mesh;
             j["out"] = o->out;
-            j.update(snap_report_json(r.report));
+            j.update(snap_report_json(r.report, report_units(common)));
             std::string page;
             if (!o->view.empty())
               page = view_page({&r.mesh, &mesh, {{name_of(o->boundary), &in.boundaries}}, nullptr, j.dump(),

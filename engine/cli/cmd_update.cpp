@@ -9,14 +9,14 @@
 
 namespace lode::cli {
 
-std::string update_summary(const UpdateReport& r) {
+std::string update_summary(const UpdateReport& r, const std::string& unit) {
   std::ostringstream s;
   s.precision(6);
   s << r.samples << " control points on " << r.polylines << " polylines -> " << r.deformation_points
     << " deformation points, " << r.chain_vertices << " chain vertices; ROI " << r.roi_vertices << " vertices ("
-    << r.rings << " rings), " << r.vertices_moved << " moved, max displacement " << r.max_displacement
-    << "; snap ratio " << r.snap_ratio << ", max gap " << r.max_snap_gap << "; volume " << r.volume_before << " -> "
-    << r.volume_after << "; output " << (r.output_valid ? "valid" : "HAS DEFECTS");
+    << r.rings << " rings), " << r.vertices_moved << " moved, max displacement " << r.max_displacement << ' ' << unit
+    << "; snap ratio " << r.snap_ratio << ", max gap " << r.max_snap_gap << ' ' << unit << "; volume " << r.volume_before
+    << " -> " << r.volume_after << ' ' << unit << "^3; output " << (r.output_valid ? "valid" : "HAS DEFECTS");
   if (!r.output_valid) {
     // Why, in the user's words.
     std::vector<std::string> why;
@@ -29,7 +29,7 @@ std::string update_summary(const UpdateReport& r) {
     if (!r.segments_covered) {
       std::ostringstream g;
       g.precision(4);
-      g << "control segments lie up to " << r.max_snap_gap << " off the output";
+      g << "control segments lie up to " << r.max_snap_gap << ' ' << unit << " off the output";
       why.push_back(g.str());
     }
     s << " (";
@@ -38,7 +38,7 @@ std::string update_summary(const UpdateReport& r) {
   }
   if (!r.crossing_merges.empty())
     s << "; " << r.crossing_merges.size() << " crossing(s) of lines on the mesh merged into shared nodes (largest gap "
-      << r.max_crossing_gap << ")";
+      << r.max_crossing_gap << ' ' << unit << ")";
   s << "; " << r.timings_s.back().second << " s";
   return s.str();
 }
@@ -133,6 +133,7 @@ Command add_update(CLI::App& root, Common& common) {
             o->p.weights = o->weights == "uniform" ? Weights::uniform : Weights::cotangent;
             Mesh mesh = read_mesh_input(o->mesh, common);
             const Polylines lines = read_lines_input(o->lines, common);
+            check_elements(common);
             o->p.control = common.control;
             check_memory(common, mesh.num_vertices(), mesh.num_faces(), "update");
             if (o->reconstruct_edge > 0) {
@@ -140,9 +141,9 @@ Command add_update(CLI::App& root, Common& common) {
               rp.edge = o->reconstruct_edge;
               rp.control = common.control;
               ReconstructResult rr = reconstruct(mesh, rp);
-              say(common, o->mesh + ": reconstructed at l_rec " + std::to_string(rp.edge) + ": " +
+              say(common, o->mesh + ": reconstructed at l_rec " + std::to_string(rp.edge) + " " + units(common) + ": " +
                               std::to_string(rr.report.output_faces) + " faces, Hausdorff " +
-                              std::to_string(rr.report.hausdorff));
+                              std::to_string(rr.report.hausdorff) + " " + units(common));
               mesh = std::move(rr.mesh);
             }
             Mesh input;  // the ghost of the view: the mesh as read (or as reconstructed)
@@ -155,7 +156,7 @@ Command add_update(CLI::App& root, Common& common) {
             j["mesh"] = o->mesh;
             j["lines"] = o->lines;
             j["out"] = o->out;
-            j.update(update_report_json(r.report));
+            j.update(update_report_json(r.report, report_units(common)));
             std::string page;
             if (!o->view.empty())
               page = view_page({&r.mesh, &input, {{std::filesystem::path(o->lines).filename().string(), &lines}}, nullptr,
@@ -170,7 +171,7 @@ Command add_update(CLI::App& root, Common& common) {
               io::write_file_atomically(o->view, page);
               say(common, "view: " + o->view);
             }
-            say(common, o->out + ": " + update_summary(r.report));
+            say(common, o->out + ": " + update_summary(r.report, units(common)));
             if (!o->report.empty()) say(common, "report: " + o->report);
             return r.report.output_valid && r.report.snap_ratio == 1.0 ? kExitOk : kExitDefects;
           }};

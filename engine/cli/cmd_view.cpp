@@ -86,7 +86,8 @@ Command add_view(CLI::App& root, Common& common) {
             lines.reserve(o->lines.size());
             for (const auto& l : o->lines) lines.push_back(read_lines_input(l, common));
             PointSet points;
-            if (!o->points.empty()) points = io::read_points(o->points);
+            if (!o->points.empty()) points = read_points_input(o->points, common);
+            check_elements(common);
             check_memory(common, after.num_vertices() + before.num_vertices(), after.num_faces() + before.num_faces(),
                          "view");
             ViewInput in;
@@ -117,7 +118,7 @@ Command add_view(CLI::App& root, Common& common) {
             s << o->out << ": " << v.faces << " faces";
             if (!o->before.empty())
               s << ", " << v.vertices_moved << " vertices moved, displacement " << v.min_displacement << " to "
-                << v.max_displacement << " m; ghost " << v.ghost_shared_faces << " shared + " << v.ghost_faces
+                << v.max_displacement << ' ' << units(common) << "; ghost " << v.ghost_shared_faces << " shared + " << v.ghost_faces
                 << (v.ghost_decimated ? " (simplified)" : "") << " faces";
             s << "; " << v.bytes / 1024 << " KiB;";
             s.precision(3);

@@ -6,6 +6,7 @@
 #include "engine/io/io_detail.hpp"
 #include "engine/io/text_scanner.hpp"
 #include "lode/error.hpp"
+#include "lode/io.hpp"
 #include "lode/points.hpp"
 
 namespace lode::io {
@@ -83,16 +84,30 @@ PointSet read_points_bytes(std::string_view bytes, bool obj, const std::string& 
   return ps;
 }
 
-PointSet read_points(const std::filesystem::path& path) {
+PointSet read_points(const std::filesystem::path& path) { return read_points(path, ReadOptions{}); }
+
+PointSet read_points(const std::filesystem::path& path, const ReadOptions& options) {
   const detail::FileBytes bytes = detail::read_file_bytes(path);
   if (lower_ext_is(path, ".omf")) {
-    // Every PointSet element of the project, in order (no normals).
+    // Every PointSet element of the project in order, or the one named (no normals).
     const OmfProject p = read_omf_bytes(bytes.view(), path.string());
+    if (options.warnings)
+      for (const std::string& w : p.warnings) options.warnings->push_back(w);
     PointSet out;
+    bool named = false;
     for (const OmfPointSet& s : p.point_sets) {
+      if (!options.element.empty() && s.name != options.element) continue;
+      named = true;
       out.x.insert(out.x.end(), s.points.x.begin(), s.points.x.end());
       out.y.insert(out.y.end(), s.points.y.begin(), s.points.y.end());
       out.z.insert(out.z.end(), s.points.z.begin(), s.points.z.end());
+      if (!options.element.empty()) break;
+    }
+    if (!options.element.empty() && !named) {
+      std::string names;
+      for (const OmfPointSet& s : p.point_sets) names += (names.empty() ? "" : ", ") + detail::quote(s.name);
+      detail::fail_file(path.string(), "no point set named " + detail::quote(options.element) +
+                                           " (point sets: " + (names.empty() ? "none" : names) + ")");
     }
     if (out.size() == 0) detail::fail_file(path.string(), "no PointSet element with points");
     return out;

@@ -44,7 +44,8 @@ enum class Kind : uint8_t {
   flag,      // a boolean
   choice,    // one of `choices`
   vec3,      // "dx,dy,dz" or [dx, dy, dz]
-  text,      // any string (element: the OMF surface to read)
+  text,      // any string
+  names,     // a string or an array of strings (element: the OMF elements to read)
   ignored,   // accepted and ignored (threads, quiet)
 };
 
@@ -132,9 +133,12 @@ const std::vector<CommandSpec>& specs() {
           {"no-self-intersections", Kind::flag}}},
     };
     for (auto& c : t) {
-      // The OMF surface to read (lode --element), wherever a job reads a mesh.
-      if (std::any_of(c.opts.begin(), c.opts.end(), [](const Opt& x) { return x.name == "mesh" || x.name == "input"; }))
-        c.opts.push_back({"element", Kind::text});
+      // The OMF elements to read (lode --element), wherever a job reads a mesh or lines.
+      if (std::any_of(c.opts.begin(), c.opts.end(),
+                      [](const Opt& x) { return x.name == "mesh" || x.name == "input" || x.name == "lines"; }))
+        c.opts.push_back({"element", Kind::names});
+      // The model's length unit (lode --units), named in the report and in its keys.
+      c.opts.push_back({"units", Kind::choice, false, {"m", "ft"}});
       c.opts.push_back(report);
       c.opts.push_back(threads);
       c.opts.push_back(quiet);
@@ -187,6 +191,7 @@ const char* kind_words(Kind k) {
     case Kind::choice: return "one of its choices";
     case Kind::vec3: return "three numbers, \"dx,dy,dz\" or [dx, dy, dz]";
     case Kind::text: return "a string";
+    case Kind::names: return "a string or an array of strings";
     case Kind::ignored: return "anything";
   }
   return "?";
@@ -258,6 +263,9 @@ void check_value(const Opt& opt, const BatchValue& v, const std::string& where) 
       break;
     case Kind::text:
       if (!std::holds_alternative<std::string>(v)) bad();
+      break;
+    case Kind::names:
+      if (!std::holds_alternative<std::string>(v) && !std::holds_alternative<std::vector<std::string>>(v)) bad();
       break;
     case Kind::ignored: break;
   }
@@ -368,11 +376,17 @@ void job_files(const BatchJob& rj, const CommandSpec& spec, std::vector<FileUse>
 
 using Figures = std::vector<std::pair<std::string, BatchFigure>>;
 
-void fig(Figures& f, const char* name, bool v) { f.emplace_back(name, BatchFigure(v)); }
-void fig(Figures& f, const char* name, std::size_t v) { f.emplace_back(name, BatchFigure(static_cast<uint64_t>(v))); }
-void fig(Figures& f, const char* name, double v) { f.emplace_back(name, BatchFigure(v)); }
+void fig(Figures& f, const std::string& name, bool v) { f.emplace_back(name, BatchFigure(v)); }
+void fig(Figures& f, const std::string& name, std::size_t v) { f.emplace_back(name, BatchFigure(static_cast<uint64_t>(v))); }
+void fig(Figures& f, const std::string& name, double v) { f.emplace_back(name, BatchFigure(v)); }
 
-Figures figures_of(const CheckReport& r) {
+// Lengths, areas and volumes carry the job's unit in their names, as in the reports
+// (engine/src/report_json.hpp): max_gap_m, area_m2, volume_m3.
+std::string len(const char* name, const std::string& unit) { return std::string(name) + "_" + unit; }
+std::string area(const char* name, const std::string& unit) { return len(name, unit) + "2"; }
+std::string volume(const char* name, const std::string& unit) { return len(name, unit) + "3"; }
+
+Figures figures_of(const CheckReport& r, const std::string& u) {
   Figures f;
   fig(f, "vertices", r.vertices);
   fig(f, "faces", r.faces);
@@ -384,12 +398,12 @@ Figures figures_of(const CheckReport& r) {
   fig(f, "border_edges", r.border_edges);
   fig(f, "non_manifold_edges", r.non_manifold_edges);
   fig(f, "self_intersecting_pairs", r.self_intersecting_pairs);
-  fig(f, "volume", r.volume);
-  fig(f, "area", r.area);
+  fig(f, volume("volume", u), r.volume);
+  fig(f, area("area", u), r.area);
   return f;
 }
 
-Figures figures_of(const UpdateReport& r) {
+Figures figures_of(const UpdateReport& r, const std::string& u) {
   Figures f;
   fig(f, "input_faces", r.input_faces);
   fig(f, "output_vertices", r.output_vertices);
@@ -398,16 +412,16 @@ Figures figures_of(const UpdateReport& r) {
   fig(f, "deformation_points", r.deformation_points);
   fig(f, "roi_vertices", r.roi_vertices);
   fig(f, "vertices_moved", r.vertices_moved);
-  fig(f, "max_displacement", r.max_displacement);
+  fig(f, len("max_displacement", u), r.max_displacement);
   fig(f, "snap_ratio", r.snap_ratio);
-  fig(f, "max_snap_gap", r.max_snap_gap);
-  fig(f, "volume_before", r.volume_before);
-  fig(f, "volume_after", r.volume_after);
+  fig(f, len("max_snap_gap", u), r.max_snap_gap);
+  fig(f, volume("volume_before", u), r.volume_before);
+  fig(f, volume("volume_after", u), r.volume_after);
   fig(f, "output_valid", r.output_valid);
   return f;
 }
 
-Figures figures_of(const SnapReport& r) {
+Figures figures_of(const SnapReport& r, const std::string& u) {
   Figures f;
   fig(f, "input_faces", r.input_faces);
   fig(f, "output_vertices", r.output_vertices);
@@ -415,7 +429,7 @@ Figures figures_of(const SnapReport& r) {
   fig(f, "points_snapped", r.points_snapped);
   fig(f, "lines_snapped", r.lines_snapped);
   fig(f, "boundaries_snapped", r.boundaries_snapped);
-  fig(f, "max_gap", r.max_gap);
+  fig(f, len("max_gap", u), r.max_gap);
   fig(f, "faces_clipped", r.faces_clipped);
   fig(f, "self_intersecting_pairs", r.self_intersecting_pairs);
   return f;
@@ -476,7 +490,7 @@ bool simplify_defects(const CheckReport& c) {
          c.self_intersecting_pairs > 0 || c.flipped_edges > 0;
 }
 
-Figures figures_of(const SimplifyOutcome& o) {
+Figures figures_of(const SimplifyOutcome& o, const std::string& u) {
   const SimplifyReport& r = o.report;
   Figures f;
   fig(f, "input_faces", r.input_faces);
@@ -486,7 +500,7 @@ Figures figures_of(const SimplifyOutcome& o) {
   fig(f, "target_reached", r.target_reached);
   fig(f, "locked_vertices", r.locked_vertices);
   fig(f, "collapses", r.collapses);
-  fig(f, "max_error", r.max_error);
+  fig(f, len("max_error", u), r.max_error);
   fig(f, "output_valid", o.output_check.valid);
   fig(f, "output_defects", simplify_defects(o.output_check));
   return f;
@@ -511,6 +525,7 @@ Json timings_json(const Timings& t) {
 std::string generic_report(const BatchJob&, const BatchJobResult& r) {
   Json j;
   j["command"] = r.command;
+  j["units"] = r.units;
   j["inputs"] = r.inputs;
   j["outputs"] = r.outputs;
   j["figures"] = figures_json(r.figures);
@@ -540,18 +555,25 @@ class Stopwatch {
   Clock::time_point last_;
 };
 
-// What a job's reads take from its options: the OMF element (warnings are not kept: a batch
-// reports figures, not messages).
-io::ReadOptions read_options(const JobOptions& o) {
-  io::ReadOptions r;
-  r.element = o.text("element", "");
-  return r;
+// The job's --element names, for the picker its reads go through (warnings are not kept: a
+// batch reports figures, not messages).
+std::vector<std::string> element_names(const JobOptions& o) {
+  const BatchValue* v = o.get("element");
+  if (!v) return {};
+  if (const auto* s = std::get_if<std::string>(v)) return {*s};
+  return std::get<std::vector<std::string>>(*v);
 }
 
 // Runs the job's pipeline and writes its outputs; fills status, figures, details, timings.
 void execute(const BatchJob& rj, const JobOptions& o, const RunControl& control, BatchJobResult& res) {
   Stopwatch sw(res.timings_s);
   const std::string& c = rj.command;
+  // The job's length unit, as `lode COMMAND` takes it: --units, else what its inputs declare
+  // (GOCAD AXIS_UNIT, OMF units; the first that says one), else metres.
+  res.units = o.text("units", "");
+  for (std::size_t k = 0; res.units.empty() && k < res.inputs.size(); ++k) res.units = io::length_unit_of(res.inputs[k]);
+  if (res.units.empty()) res.units = "m";
+  io::ElementPicker picker(element_names(o));
   // Outputs never replace inputs (hard links included), checked again now the files exist.
   for (const auto& out : res.outputs)
     for (const auto& in : res.inputs) io::ensure_not_same_file(out, in);
@@ -561,7 +583,8 @@ void execute(const BatchJob& rj, const JobOptions& o, const RunControl& control,
     res.exit_code = clean ? 0 : 1;
   };
   if (c == "check") {
-    const Mesh mesh = io::read_mesh(o.path("mesh"), read_options(o));
+    const Mesh mesh = picker.read_mesh(o.path("mesh"));
+    picker.check();
     sw.lap("read");
     CheckParams p;
     p.self_intersections = !o.flag("no-self-intersections");
@@ -569,7 +592,7 @@ void execute(const BatchJob& rj, const JobOptions& o, const RunControl& control,
     p.control = control;
     CheckReport r = check(mesh, p);
     sw.append(r.timings_s);
-    res.figures = figures_of(r);
+    res.figures = figures_of(r, res.units);
     done(r.valid);
     res.details = std::move(r);
   } else if (c == "update") {
@@ -589,14 +612,15 @@ void execute(const BatchJob& rj, const JobOptions& o, const RunControl& control,
     p.check_self_intersections = !o.flag("no-self-intersections");
     p.repair_rounds = o.count<int>("repair-rounds", p.repair_rounds);
     p.control = control;
-    const Mesh mesh = io::read_mesh(o.path("mesh"), read_options(o));
-    const Polylines lines = io::read_polylines(o.path("lines"));
+    const Mesh mesh = picker.read_mesh(o.path("mesh"));
+    const Polylines lines = picker.read_polylines(o.path("lines"));
+    picker.check();
     sw.lap("read");
     UpdateResult r = update(mesh, lines, p);
     sw.append(r.report.timings_s);
     io::write_mesh(r.mesh, o.path("out"));
     sw.lap("write");
-    res.figures = figures_of(r.report);
+    res.figures = figures_of(r.report, res.units);
     done(r.report.output_valid && r.report.snap_ratio == 1.0);
     res.details = std::move(r.report);
   } else if (c == "snap" || c == "clip") {
@@ -608,11 +632,12 @@ void execute(const BatchJob& rj, const JobOptions& o, const RunControl& control,
       p.clip = !o.flag("no-clip");
     }
     p.control = control;
-    const Mesh mesh = io::read_mesh(o.path("mesh"), read_options(o));
+    const Mesh mesh = picker.read_mesh(o.path("mesh"));
     SnapInput in;
-    if (o.get("points")) in.points = io::read_points(o.path("points"));
-    if (o.get("lines")) in.lines = io::read_polylines(o.path("lines"));
-    if (o.get("boundary")) in.boundaries = io::read_polylines(o.path("boundary"));
+    if (o.get("points")) in.points = picker.read_points(o.path("points"));
+    if (o.get("lines")) in.lines = picker.read_polylines(o.path("lines"));
+    if (o.get("boundary")) in.boundaries = picker.read_polylines(o.path("boundary"));
+    picker.check();
     sw.lap("read");
     SnapResult r = snap(mesh, in, p);
     sw.append(r.report.timings_s);
@@ -623,7 +648,7 @@ void execute(const BatchJob& rj, const JobOptions& o, const RunControl& control,
                             " from the mesh; nothing was clipped or written");
     io::write_mesh(r.mesh, o.path("out"));
     sw.lap("write");
-    res.figures = figures_of(s);
+    res.figures = figures_of(s, res.units);
     const bool all = s.points_left.empty() && s.lines_left.empty() && s.boundaries_left.empty();
     done(c == "clip" || (all && s.self_intersecting_pairs == 0));
     res.details = std::move(r.report);
@@ -634,7 +659,8 @@ void execute(const BatchJob& rj, const JobOptions& o, const RunControl& control,
     p.fill_holes = !o.flag("no-fill-holes");
     p.resolve_self_intersections = !o.flag("no-self-intersections");
     p.control = control;
-    const Mesh mesh = io::read_mesh(o.path("mesh"), read_options(o));
+    const Mesh mesh = picker.read_mesh(o.path("mesh"));
+    picker.check();
     sw.lap("read");
     RepairResult r = repair(mesh, p);
     sw.append(r.report.timings_s);
@@ -646,16 +672,19 @@ void execute(const BatchJob& rj, const JobOptions& o, const RunControl& control,
   } else if (c == "convert") {
     const auto in = o.path("input"), out = o.path("output");
     ConvertReport r;
-    r.polylines = o.flag("lines") || !io::holds_meshes(io::format_of(in)) || !io::holds_meshes(io::format_of(out));
+    r.polylines = o.flag("lines") || !io::holds_meshes(io::format_of(in)) || !io::holds_meshes(io::format_of(out)) ||
+                  picker.holds_only_polylines(in);
     if (r.polylines) {
-      const Polylines p = io::read_polylines(in, read_options(o));
-      sw.lap("read");
+      const Polylines p = picker.read_polylines(in);
+      picker.check();
+    sw.lap("read");
       r.lines = p.num_polylines();
       r.points = p.num_points();
       io::write_polylines(p, out);
     } else {
-      const Mesh m = io::read_mesh(in, read_options(o));
-      sw.lap("read");
+      const Mesh m = picker.read_mesh(in);
+      picker.check();
+    sw.lap("read");
       r.vertices = m.num_vertices();
       r.faces = m.num_faces();
       io::WriteOptions w;
@@ -674,7 +703,8 @@ void execute(const BatchJob& rj, const JobOptions& o, const RunControl& control,
                                      : LoftRule::min_area;
     p.resample = !o.flag("no-resample");
     p.control = control;
-    const Polylines strings = io::read_polylines(o.path("lines"));
+    const Polylines strings = picker.read_polylines(o.path("lines"));
+    picker.check();
     sw.lap("read");
     LoftReport r;
     const Mesh m = loft(strings, p, r);
@@ -689,7 +719,8 @@ void execute(const BatchJob& rj, const JobOptions& o, const RunControl& control,
     p.tolerance = o.number("tolerance", p.tolerance);
     p.control = control;
     std::vector<Mesh> meshes;
-    for (const auto& path : o.paths("mesh")) meshes.push_back(io::read_mesh(path, read_options(o)));
+    for (const auto& path : o.paths("mesh")) meshes.push_back(picker.read_mesh(path));
+    picker.check();
     sw.lap("read");
     SpliceReport r;
     const Mesh m = splice(meshes, p, r);
@@ -710,11 +741,12 @@ void execute(const BatchJob& rj, const JobOptions& o, const RunControl& control,
     p.min_quality = o.number("min-quality", p.min_quality);
     p.check_self_intersections = !o.flag("no-self-intersections");
     p.control = control;
-    const Mesh mesh = io::read_mesh(o.path("mesh"), read_options(o));
+    const Mesh mesh = picker.read_mesh(o.path("mesh"));
     if (o.get("lock-lines")) {
-      p.lock_lines = io::read_polylines(o.path("lock-lines"));
+      p.lock_lines = picker.read_polylines(o.path("lock-lines"));
       p.lock_distance = o.number("lock-distance", 0);
     }
+    picker.check();
     sw.lap("read");
     SimplifyResult r = simplify(mesh, p);
     sw.append(r.report.timings_s);
@@ -722,7 +754,7 @@ void execute(const BatchJob& rj, const JobOptions& o, const RunControl& control,
     sw.lap("write");
     SimplifyOutcome out{std::move(r.report), check(r.mesh)};
     sw.lap("check_output");
-    res.figures = figures_of(out);
+    res.figures = figures_of(out, res.units);
     done(out.report.target_reached && !simplify_defects(out.output_check));
     res.details = std::move(out);
   } else {
@@ -1073,6 +1105,7 @@ std::string batch_summary_json(const BatchResult& r) {
     e["status"] = to_string(job.status);
     e["exit_code"] = job.exit_code;
     if (job.status == JobStatus::failed) e["error"] = job.error;
+    if (!job.units.empty()) e["units"] = job.units;
     e["inputs"] = job.inputs;
     e["outputs"] = job.outputs;
     if (!job.report.empty()) e["report"] = job.report;

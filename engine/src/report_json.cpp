@@ -27,7 +27,7 @@ bool simplify_has_defects(const CheckReport& c) {
          c.self_intersecting_pairs > 0 || c.flipped_edges > 0;
 }
 
-Json check_report_json(const CheckReport& r) {
+Json check_report_json(const CheckReport& r, const Units& u) {
   Json j;
   j["vertices"] = r.vertices;
   j["faces"] = r.faces;
@@ -50,10 +50,10 @@ Json check_report_json(const CheckReport& r) {
   j["unreferenced_vertices"] = r.unreferenced_vertices;
   j["self_intersections_checked"] = r.self_intersections_checked;
   j["self_intersecting_pairs"] = r.self_intersecting_pairs;
-  j["volume"] = r.volume;
-  j["signed_volume"] = r.signed_volume;
-  j["area"] = r.area;
-  j["bbox"] = {{"min", r.bbox_min}, {"max", r.bbox_max}};
+  j[u.volume("volume")] = r.volume;
+  j[u.volume("signed_volume")] = r.signed_volume;
+  j[u.area("area")] = r.area;
+  j[u.len("bbox")] = {{"min", r.bbox_min}, {"max", r.bbox_max}};
   j["where"] = {{"border_edges", edge_list(r.border_edge_list)},
                 {"non_manifold_edges", edge_list(r.non_manifold_edge_list)},
                 {"flipped_edges", edge_list(r.flipped_edge_list)},
@@ -66,7 +66,7 @@ Json check_report_json(const CheckReport& r) {
   return j;
 }
 
-Json update_report_json(const UpdateReport& r) {
+Json update_report_json(const UpdateReport& r, const Units& u) {
   Json j;
   j["input"] = {{"vertices", r.input_vertices}, {"faces", r.input_faces}};
   j["output"] = {{"vertices", r.output_vertices}, {"faces", r.output_faces}};
@@ -80,12 +80,12 @@ Json update_report_json(const UpdateReport& r) {
     Json merges = Json::array();
     for (const auto& m : r.crossing_merges)
       merges.push_back({{"polyline", m.polyline}, {"segment", m.segment}, {"other_polyline", m.other_polyline},
-                        {"other_segment", m.other_segment}, {"at", {m.at[0], m.at[1], m.at[2]}}, {"gap", m.gap}});
-    j["crossings_merged"] = {{"count", r.crossing_merges.size()}, {"max_gap", r.max_crossing_gap}, {"list", merges}};
+                        {"other_segment", m.other_segment}, {u.len("at"), {m.at[0], m.at[1], m.at[2]}}, {u.len("gap"), m.gap}});
+    j["crossings_merged"] = {{"count", r.crossing_merges.size()}, {u.len("max_gap"), r.max_crossing_gap}, {"list", merges}};
   }
   j["samples"] = r.samples;
-  j["sample_interval"] = r.sample_interval;
-  j["mean_edge_length"] = r.mean_edge_length;
+  j[u.len("sample_interval")] = r.sample_interval;
+  j[u.len("mean_edge_length")] = r.mean_edge_length;
   j["deformation_points"] = r.deformation_points;
   j["chain_vertices"] = r.chain_vertices;
   j["face_splits"] = r.face_splits;
@@ -105,22 +105,26 @@ Json update_report_json(const UpdateReport& r) {
   j["quality"] = {{"changed_faces_before", hist(r.quality_before)},
                   {"changed_faces_after", hist(r.quality_after)},
                   {"created_faces", hist(r.quality_created)},
+                  {"created_below_20_deg_inherited", r.created_below_20_inherited},
+                  {"created_below_5_deg_inherited", r.created_below_5_inherited},
+                  {"created_share_all_angles_at_least_20_deg_except_inherited", r.created_share_at_least_20_except_inherited()},
+                  {"created_below_5_deg_not_inherited", r.created_below_5_not_inherited()},
                   {"moved_faces_made_below_20_deg", r.moved_faces_made_below_20},
                   {"moved_faces_made_below_5_deg", r.moved_faces_made_below_5}};
   j["remesh"] = {{"splits", r.remesh_splits}, {"flips", r.remesh_flips}, {"moves", r.remesh_moves},
-                 {"collapses", r.remesh_collapses}, {"apex_snaps", r.remesh_apex_snaps}, {"min_angle_deg_before", r.roi_min_angle_before_deg}, {"min_angle_deg_after", r.roi_min_angle_after_deg}};
+                 {"collapses", r.remesh_collapses}, {"apex_snaps", r.remesh_apex_snaps}, {"slides", r.remesh_slides}, {"min_angle_deg_before", r.roi_min_angle_before_deg}, {"min_angle_deg_after", r.roi_min_angle_after_deg}};
   j["energy"] = r.energy;
   j["weights"] = r.weights;
   j["solver"] = r.solver;
   j["deform_s"] = {{"assemble", r.deform_assemble_s}, {"factor", r.deform_factor_s}, {"solve", r.deform_solve_s}};
   j["deform_solver_bytes"] = r.deform_solver_bytes;
   j["vertices_moved"] = r.vertices_moved;
-  j["max_displacement"] = r.max_displacement;
-  j["max_projection_distance"] = r.max_projection_distance;
-  j["max_snap_gap"] = r.max_snap_gap;
+  j[u.len("max_displacement")] = r.max_displacement;
+  j[u.len("max_projection_distance")] = r.max_projection_distance;
+  j[u.len("max_snap_gap")] = r.max_snap_gap;
   j["snap_ratio"] = r.snap_ratio;
-  j["volume_before"] = r.volume_before;
-  j["volume_after"] = r.volume_after;
+  j[u.volume("volume_before")] = r.volume_before;
+  j[u.volume("volume_after")] = r.volume_after;
   j["output_valid"] = {{"valid", r.output_valid},
                        {"closed", r.output_closed},
                        {"manifold", r.output_manifold},
@@ -132,12 +136,12 @@ Json update_report_json(const UpdateReport& r) {
                        {"edges_flipped", r.edges_flipped}};
   if (r.simplified)
     j["simplify"] = {{"faces_before", r.simplify_faces_before}, {"faces_after", r.output_faces},
-                     {"locked_vertices", r.simplify_locked_vertices}, {"max_error", r.simplify_max_error}};
+                     {"locked_vertices", r.simplify_locked_vertices}, {u.len("max_error"), r.simplify_max_error}};
   j["timings_s"] = timings_json(r.timings_s);
   return j;
 }
 
-Json snap_report_json(const SnapReport& r) {
+Json snap_report_json(const SnapReport& r, const Units& u) {
   Json j;
   j["input"] = {{"faces", r.input_faces}};
   j["output"] = {{"vertices", r.output_vertices}, {"faces", r.faces_after_clip}};
@@ -145,13 +149,13 @@ Json snap_report_json(const SnapReport& r) {
   j["faces_after_clip"] = r.faces_after_clip;
   j["delta_faces_snap"] = static_cast<long long>(r.faces_after_snap) - static_cast<long long>(r.input_faces);
   j["delta_faces_clip"] = static_cast<long long>(r.faces_after_clip) - static_cast<long long>(r.faces_after_snap);
-  j["tolerance"] = r.tolerance;
+  j[u.len("tolerance")] = r.tolerance;
   j["points"] = {{"total", r.points}, {"snapped", r.points_snapped}, {"snap_ratio", r.point_snap_ratio}, {"left", r.points_left}};
   j["lines"] = {{"total", r.lines}, {"snapped", r.lines_snapped}, {"left", r.lines_left}};
   j["boundaries"] = {{"total", r.boundaries}, {"snapped", r.boundaries_snapped}, {"left", r.boundaries_left}};
   j["line_snap_ratio"] = r.line_snap_ratio;
-  j["max_gap"] = r.max_gap;
-  j["max_gap_left"] = r.max_gap_left;
+  j[u.len("max_gap")] = r.max_gap;
+  j[u.len("max_gap_left")] = r.max_gap_left;
   j["min_angle_new_deg"] = r.min_angle_new_deg;
   j["faces_clipped"] = r.faces_clipped;
   j["output_valid"] = {{"closed", r.output_closed}, {"manifold", r.output_manifold},
@@ -160,7 +164,7 @@ Json snap_report_json(const SnapReport& r) {
   return j;
 }
 
-Json repair_report_json(const RepairReport& r) {
+Json repair_report_json(const RepairReport& r, const Units& u) {
   Json j;
   j["input"] = {{"vertices", r.input_vertices}, {"faces", r.input_faces}};
   j["output"] = {{"vertices", r.output_vertices}, {"faces", r.output_faces}};
@@ -184,12 +188,12 @@ Json repair_report_json(const RepairReport& r) {
                   {"unreferenced_vertices_removed", r.unreferenced_vertices_removed}};
   j["not_repaired"] = r.not_repaired;
   j["valid"] = r.final_check.valid;
-  j["check"] = check_report_json(r.final_check);
+  j["check"] = check_report_json(r.final_check, u);
   j["timings_s"] = timings_json(r.timings_s);
   return j;
 }
 
-Json simplify_report_json(const SimplifyReport& r, const CheckReport& out) {
+Json simplify_report_json(const SimplifyReport& r, const CheckReport& out, const Units& u) {
   Json j;
   j["input"] = {{"vertices", r.input_vertices}, {"faces", r.input_faces}};
   j["output"] = {{"vertices", r.output_vertices}, {"faces", r.output_faces}};
@@ -210,7 +214,7 @@ Json simplify_report_json(const SimplifyReport& r, const CheckReport& out) {
                   {"error", r.refused_error}};
   j["self_intersection_proofs"] = r.self_intersection_proofs;
   j["rounds"] = r.rounds;
-  j["max_error"] = r.max_error;
+  j[u.len("max_error")] = r.max_error;
   j["output_check"] = {{"valid", out.valid},
                        {"closed", out.closed},
                        {"manifold", out.manifold},
@@ -224,11 +228,11 @@ Json simplify_report_json(const SimplifyReport& r, const CheckReport& out) {
   return j;
 }
 
-Json reconstruct_report_json(const ReconstructReport& r) {
+Json reconstruct_report_json(const ReconstructReport& r, const Units& u) {
   Json j;
   j["input"] = {{"vertices", r.input_vertices}, {"faces", r.input_faces}};
   j["output"] = {{"vertices", r.output_vertices}, {"faces", r.output_faces}};
-  j["voxel"] = r.voxel;
+  j[u.len("voxel")] = r.voxel;
   j["active_voxels"] = r.active_voxels;
   j["winding_evaluations"] = r.winding_evaluations;
   j["sign_tests"] = r.sign_tests;
@@ -237,13 +241,13 @@ Json reconstruct_report_json(const ReconstructReport& r) {
                    {"snapped", r.features_snapped}, {"left", r.features_left},
                    {"apexes", r.apexes}, {"apexes_snapped", r.apexes_snapped}};
   j["edges_flipped"] = r.edges_flipped;
-  j["hausdorff"] = {{"two_sided", r.hausdorff}, {"input_to_output", r.hausdorff_input_to_output},
+  j[u.len("hausdorff")] = {{"two_sided", r.hausdorff}, {"input_to_output", r.hausdorff_input_to_output},
                     {"output_to_input", r.hausdorff_output_to_input}, {"away_from_features", r.hausdorff_away_from_features},
                     {"mean_distance", r.mean_distance}};
-  j["volume_before"] = r.volume_before;
-  j["volume_after"] = r.volume_after;
+  j[u.volume("volume_before")] = r.volume_before;
+  j[u.volume("volume_after")] = r.volume_after;
   j["min_angle_deg"] = r.min_angle_deg;
-  j["edge_length"] = {{"min", r.edge_min}, {"mean", r.edge_mean}, {"max", r.edge_max}, {"stddev", r.edge_stddev}};
+  j[u.len("edge_length")] = {{"min", r.edge_min}, {"mean", r.edge_mean}, {"max", r.edge_max}, {"stddev", r.edge_stddev}};
   j["output_valid"] = {{"closed", r.closed}, {"manifold", r.manifold}, {"self_intersecting_pairs", r.self_intersecting_pairs},
                        {"degenerate_faces", r.degenerate_faces}, {"valid", r.valid}, {"defects", r.defects}};
   {
@@ -260,14 +264,14 @@ Json reconstruct_report_json(const ReconstructReport& r) {
                     {"needle_flips", r.needle_flips},
                     {"needle_collapses", r.needle_collapses},
                     {"needle_moves", r.needle_moves},
-                    {"edges_away_from_features", {{"min", r.edge_free_min}, {"max", r.edge_free_max},
+                    {"edges_away_from_features", {{u.len("min"), r.edge_free_min}, {u.len("max"), r.edge_free_max},
                                                   {"share_within_0.5_1.6_l_rec", r.share_edges_in_range}}}};
   }
   j["timings_s"] = timings_json(r.timings_s);
   return j;
 }
 
-Json model_report_json(const ImplicitModelReport& r) {
+Json model_report_json(const ImplicitModelReport& r, const Units& u) {
   Json j;
   j["input"] = {{"points", r.points},
                 {"points_with_normals", r.points_with_normals},
@@ -278,8 +282,8 @@ Json model_report_json(const ImplicitModelReport& r) {
                 {"hole_loops", r.hole_loops},
                 {"open_lines", r.open_lines},
                 {"boundaries", r.boundaries}};
-  j["cell"] = r.cell;
-  j["offset"] = r.offset;
+  j[u.len("cell")] = r.cell;
+  j[u.len("offset")] = r.offset;
   j["constraints"] = {{"on_surface", r.constraints_on_surface}, {"off_surface", r.constraints_off_surface},
                       {"merged", r.constraints_merged}};
   j["partition_of_unity"] = {{"patches", r.patches},          {"octree_leaves", r.octree_leaves},
@@ -290,18 +294,18 @@ Json model_report_json(const ImplicitModelReport& r) {
   j["band_complete"] = r.band_complete;
   j["isosurface"] = {{"vertices", r.isosurface_vertices}, {"faces", r.isosurface_faces}};
   if (r.snapped)
-    j["snap"] = {{"tolerance", r.snap_tolerance}, {"point_snap_ratio", r.point_snap_ratio},
-                 {"line_snap_ratio", r.line_snap_ratio}, {"max_gap", r.max_gap},
-                 {"max_gap_left", r.max_gap_left}, {"points_left", r.points_left},
+    j["snap"] = {{u.len("tolerance"), r.snap_tolerance}, {"point_snap_ratio", r.point_snap_ratio},
+                 {"line_snap_ratio", r.line_snap_ratio}, {u.len("max_gap"), r.max_gap},
+                 {u.len("max_gap_left"), r.max_gap_left}, {"points_left", r.points_left},
                  {"lines_left", r.lines_left}, {"boundaries_left", r.boundaries_left},
                  {"faces_clipped", r.faces_clipped}};
-  j["output"] = {{"vertices", r.output_vertices}, {"faces", r.output_faces}, {"volume", r.volume}, {"area", r.area}};
+  j["output"] = {{"vertices", r.output_vertices}, {"faces", r.output_faces}, {u.volume("volume"), r.volume}, {u.area("area"), r.area}};
   j["output_valid"] = {{"closed", r.closed}, {"manifold", r.manifold}, {"self_intersecting_pairs", r.self_intersecting_pairs}};
   j["timings_s"] = timings_json(r.timings_s);
   return j;
 }
 
-Json section_report_json(const SectionReport& r, const SectionParams& p) {
+Json section_report_json(const SectionReport& r, const SectionParams& p, const Units& u) {
   Json j;
   j["planes"] = r.planes;
   j["planes_cutting"] = r.planes_cutting;
@@ -311,8 +315,8 @@ Json section_report_json(const SectionReport& r, const SectionParams& p) {
   j["points"] = r.points;
   j["faces_cut"] = r.faces_cut;
   j["branching_nodes"] = r.branching_nodes;
-  j["offset"] = p.offset;
-  j["step"] = p.step;
+  j[u.len("offset")] = p.offset;
+  j[u.len("step")] = p.step;
   j["timings_s"] = timings_json(r.timings_s);
   return j;
 }
@@ -321,17 +325,33 @@ Json section_report_json(const SectionReport& r, const SectionParams& p) {
 
 namespace lode {
 
-std::string report_json(const CheckReport& r) { return reports::check_report_json(r).dump(); }
-std::string report_json(const UpdateReport& r) { return reports::update_report_json(r).dump(); }
-std::string report_json(const SnapReport& r) { return reports::snap_report_json(r).dump(); }
-std::string report_json(const RepairReport& r) { return reports::repair_report_json(r).dump(); }
-std::string report_json(const SimplifyReport& r, const CheckReport& output_check) {
-  return reports::simplify_report_json(r, output_check).dump();
+namespace {
+reports::Units units_of(std::string_view length) { return {std::string(length.empty() ? "m" : length)}; }
+}  // namespace
+
+std::string report_json(const CheckReport& r, std::string_view units) {
+  return reports::check_report_json(r, units_of(units)).dump();
 }
-std::string report_json(const ReconstructReport& r) { return reports::reconstruct_report_json(r).dump(); }
-std::string report_json(const ImplicitModelReport& r) { return reports::model_report_json(r).dump(); }
-std::string report_json(const SectionReport& r, const SectionParams& params) {
-  return reports::section_report_json(r, params).dump();
+std::string report_json(const UpdateReport& r, std::string_view units) {
+  return reports::update_report_json(r, units_of(units)).dump();
+}
+std::string report_json(const SnapReport& r, std::string_view units) {
+  return reports::snap_report_json(r, units_of(units)).dump();
+}
+std::string report_json(const RepairReport& r, std::string_view units) {
+  return reports::repair_report_json(r, units_of(units)).dump();
+}
+std::string report_json(const SimplifyReport& r, const CheckReport& output_check, std::string_view units) {
+  return reports::simplify_report_json(r, output_check, units_of(units)).dump();
+}
+std::string report_json(const ReconstructReport& r, std::string_view units) {
+  return reports::reconstruct_report_json(r, units_of(units)).dump();
+}
+std::string report_json(const ImplicitModelReport& r, std::string_view units) {
+  return reports::model_report_json(r, units_of(units)).dump();
+}
+std::string report_json(const SectionReport& r, const SectionParams& params, std::string_view units) {
+  return reports::section_report_json(r, params, units_of(units)).dump();
 }
 
 }  // namespace lode

@@ -17,8 +17,8 @@ def main(path):
     lines, cut = lode.section(mesh, axis="x", at=0.35, offset=10.0, step=15.0)
     print(f"section: {cut['polylines']} line(s), {cut['points']} points, pushed 10 out")
     updated, report = lode.update(mesh, lines)
-    summary = {k: report[k] for k in ("samples", "roi_vertices", "vertices_moved", "max_displacement",
-                                      "snap_ratio", "max_snap_gap", "volume_before", "volume_after")}
+    summary = {k: report[k] for k in ("samples", "roi_vertices", "vertices_moved", "max_displacement_m",
+                                      "snap_ratio", "max_snap_gap_m", "volume_before_m3", "volume_after_m3")}
     summary["valid"] = report["output_valid"]["valid"]
     summary["total_s"] = report["timings_s"]["total"]
     print(json.dumps(summary, indent=2))

@@ -121,6 +121,10 @@ struct BatchJobResult {
   std::string error;  ///< the exception's message when failed
   std::vector<std::string> inputs, outputs;  ///< resolved paths; outputs include the report
   std::string report;                        ///< resolved report path, or empty
+  /// The job's length unit, "m" or "ft" (its "units" option, else what its first input that
+  /// declares one says, else "m"; empty when it failed before that): the figures and the report
+  /// carry it in their keys (max_gap_m, area_m2, volume_m3).
+  std::string units;
   std::vector<std::pair<std::string, BatchFigure>> figures;  ///< key figures of the report
   Timings timings_s;   ///< the pipeline's stages, plus "read", "write" and "job" (wall time of the job)
   /// The whole report of the pipeline that ran (monostate when the job failed).

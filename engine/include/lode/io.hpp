@@ -67,6 +67,34 @@ struct ReadOptions {
   std::vector<std::string>* warnings = nullptr;
 };
 
+/// `--element NAME` of a command with several inputs (lode, lode batch): every OMF input reads
+/// the named elements of its own kind (a mesh input the named surface, a polyline input the named
+/// line sets merged, a points input the named point sets) and reads as without a name when none
+/// of its kind is named; "#N" names the N-th element of each kind (from 1). Inputs that are not
+/// OMF take no name. check() then refuses a name that no input read, listing what the OMF inputs
+/// hold, so a misspelt name is an error rather than a silent default. One picker per command run.
+class ElementPicker {
+ public:
+  explicit ElementPicker(std::vector<std::string> names = {});
+  [[nodiscard]] const std::vector<std::string>& names() const noexcept { return names_; }
+  Mesh read_mesh(const std::filesystem::path& path, std::vector<std::string>* warnings = nullptr);
+  Polylines read_polylines(const std::filesystem::path& path, std::vector<std::string>* warnings = nullptr);
+  PointSet read_points(const std::filesystem::path& path, std::vector<std::string>* warnings = nullptr);
+  /// Throws InvalidInput naming every name no read has used so far.
+  void check() const;
+  /// Whether `lode convert` reads the OMF file `path` as polylines when not told: when the names
+  /// pick a line set and no surface of it, or, without names, when it holds line sets but no
+  /// surface.
+  [[nodiscard]] bool holds_only_polylines(const std::filesystem::path& path) const;
+
+ private:
+  enum class Kind { surface, line_set, point_set };
+  std::vector<std::string> pick(const std::filesystem::path& path, Kind kind);
+  std::vector<std::string> names_;
+  std::vector<bool> used_;
+  std::vector<std::string> held_;  ///< per OMF input: "file: surfaces 'a'; line sets 'b'; point sets none"
+};
+
 /// Reads a triangle mesh. Polygons are fan-triangulated (OBJ, OFF, PLY); STL and DXF vertices are
 /// welded exactly (bit-identical positions become one vertex). GOCAD: every TFACE of every TSurf
 /// object in the file is merged into the one mesh (vertex ids are local to their object), with

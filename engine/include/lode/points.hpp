@@ -22,6 +22,10 @@ namespace io {
 /// of an OMF file (.omf, all of them, in order). Throws InvalidInput naming
 /// the file and line for anything malformed (NaN, missing columns, mixed widths, no points).
 PointSet read_points(const std::filesystem::path& path);
+struct ReadOptions;
+/// The same; for an OMF file options.element names the one PointSet to read, and the
+/// elements skipped are reported through options.warnings (lode/io.hpp ReadOptions).
+PointSet read_points(const std::filesystem::path& path, const ReadOptions& options);
 PointSet read_points_bytes(std::string_view bytes, bool obj, const std::string& name);
 
 }  // namespace io
