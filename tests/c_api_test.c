@@ -9,6 +9,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "lode/lode.h"
 
@@ -263,6 +264,76 @@ int main(void) {
     CHECK(same(&c, &updated));
     free_copy(&c);
     lode_model_destroy(jobs[t].model);
+  }
+
+  /* From files: the sphere as OBJ and the lines as CSV (17 digits: the same doubles) give the
+   * model and the update the arrays give, bit for bit. */
+  {
+    char obj[] = "/tmp/lode_c_api_XXXXXX";
+    const int fd = mkstemp(obj);
+    CHECK(fd >= 0);
+    char mesh_path[64], lines_path[64];
+    snprintf(mesh_path, sizeof mesh_path, "%s.obj", obj);
+    snprintf(lines_path, sizeof lines_path, "%s.csv", obj);
+    FILE* f = fopen(mesh_path, "w");
+    for (size_t i = 0; i < nv; ++i) fprintf(f, "v %.17g %.17g %.17g\n", xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
+    for (size_t i = 0; i < nf; ++i) fprintf(f, "f %u %u %u\n", tri[3 * i] + 1, tri[3 * i + 1] + 1, tri[3 * i + 2] + 1);
+    fclose(f);
+    f = fopen(lines_path, "w");
+    fprintf(f, "id,x,y,z\n");
+    for (int k = 0; k <= RING_POINTS; ++k) { /* the ring closed by repeating its first point */
+      const int q = k % RING_POINTS;
+      fprintf(f, "1,%.17g,%.17g,%.17g\n", lines_xyz[3 * q], lines_xyz[3 * q + 1], lines_xyz[3 * q + 2]);
+    }
+    for (int k = RING_POINTS; k < LINE_POINTS; ++k)
+      fprintf(f, "2,%.17g,%.17g,%.17g\n", lines_xyz[3 * k], lines_xyz[3 * k + 1], lines_xyz[3 * k + 2]);
+    fclose(f);
+
+    lode_model *from_arrays = NULL, *from_file = NULL;
+    CHECK(lode_model_create(xyz, nv, tri, nf, &from_arrays) == LODE_OK);
+    CHECK(lode_model_create_from_file(mesh_path, NULL, &from_file, message, sizeof message) == LODE_OK);
+    if (from_arrays && from_file) {
+      mesh_copy a = copy_out(from_arrays), b = copy_out(from_file);
+      CHECK(same(&a, &b));
+      free_copy(&a);
+      free_copy(&b);
+      CHECK(strcmp(lode_model_units(from_file), "") == 0);
+      CHECK(strcmp(lode_model_warnings(from_file), "") == 0);
+      CHECK(lode_model_update(from_arrays, lines_xyz, lines_start, lines_closed, 2, NULL) == LODE_OK);
+      CHECK(lode_model_update_from_file(from_file, lines_path, NULL, NULL) == LODE_OK);
+      a = copy_out(from_arrays), b = copy_out(from_file);
+      CHECK(same(&a, &b));
+      free_copy(&a);
+      free_copy(&b);
+      /* Errors name what is wrong and leave the model as it was. */
+      CHECK(lode_model_update_from_file(from_file, "/nonexistent/lines.csv", NULL, NULL) == LODE_IO);
+      CHECK(strstr(lode_last_error(from_file), "/nonexistent/lines.csv") != NULL);
+      CHECK(lode_model_update_from_file(from_file, NULL, NULL, NULL) == LODE_INVALID_INPUT);
+    }
+    lode_model_destroy(from_arrays);
+    lode_model_destroy(from_file);
+    remove(mesh_path);
+    remove(lines_path);
+    if (fd >= 0) close(fd);
+    remove(obj);
+
+    /* An OMF file: several surfaces need an element; the others are reported as warnings. */
+    const char* omf = LODE_REAL_DATA_DIR "/omf/one_of_everything.omf";
+    lode_model* e = (lode_model*)1;
+    CHECK(lode_model_create_from_file(omf, NULL, &e, message, sizeof message) == LODE_INVALID_INPUT);
+    CHECK(e == NULL && strstr(message, "Pyramid surface") != NULL);
+    CHECK(lode_model_create_from_file(omf, "no such surface", &e, message, sizeof message) == LODE_INVALID_INPUT);
+    CHECK(strstr(message, "no such surface") != NULL);
+    CHECK(lode_model_create_from_file(omf, "Pyramid surface", &e, message, sizeof message) == LODE_OK);
+    if (e) {
+      CHECK(lode_model_face_count(e) > 0);
+      CHECK(strstr(lode_model_warnings(e), "BlockModel") != NULL);
+      CHECK(lode_model_update_from_file(e, omf, "no such line set", NULL) == LODE_INVALID_INPUT);
+      CHECK(strstr(lode_last_error(e), "no such line set") != NULL);
+    }
+    lode_model_destroy(e);
+    CHECK(lode_model_create_from_file("/nonexistent/mesh.obj", NULL, &e, message, sizeof message) == LODE_IO);
+    CHECK(e == NULL);
   }
 
   free_copy(&updated);

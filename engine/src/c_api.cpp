@@ -13,8 +13,10 @@
 #include <memory>
 #include <new>
 #include <string>
+#include <vector>
 
 #include "lode/error.hpp"
+#include "lode/io.hpp"
 #include "lode/update.hpp"
 
 struct lode_model {
@@ -23,6 +25,8 @@ struct lode_model {
   int threads = 0;
   lode_update_report report{};
   std::string error;
+  std::string warnings;  ///< of the last file read, one per line
+  std::string units;     ///< what the mesh file declared ("m", "ft" or "")
 };
 
 namespace {
@@ -182,6 +186,34 @@ int lode_model_create_ex(const double* xyz, size_t nv, const uint32_t* tri, size
   return status;
 }
 
+int lode_model_create_from_file(const char* path, const char* element, lode_model** out, char* error,
+                                size_t error_size) {
+  std::string message;
+  lode_model* made = nullptr;
+  const int status = guarded(message, [&] {
+    require(out != nullptr, "lode_model_create_from_file: out is NULL");
+    *out = nullptr;
+    require(path != nullptr, "lode_model_create_from_file: path is NULL");
+    std::vector<std::string> warnings;
+    lode::io::ReadOptions o;
+    if (element) o.element = element;
+    o.warnings = &warnings;
+    auto handle = std::make_unique<lode_model>();
+    handle->model = std::make_unique<lode::Model>(lode::io::read_mesh(path, o));
+    for (const std::string& w : warnings) handle->warnings += w + "\n";
+    handle->units = lode::io::length_unit_of(path);
+    made = handle.release();
+  });
+  if (status == LODE_OK) {
+    *out = made;
+  } else if (error && error_size > 0) {
+    const std::size_t n = std::min(message.size(), error_size - 1);
+    std::memcpy(error, message.data(), n);
+    error[n] = '\0';
+  }
+  return status;
+}
+
 int lode_model_create(const double* xyz, size_t nv, const uint32_t* tri, size_t nf, lode_model** out) {
   return lode_model_create_ex(xyz, nv, tri, nf, out, nullptr, 0);
 }
@@ -267,6 +299,43 @@ int lode_model_update(lode_model* model, const double* xyz, const uint32_t* star
     out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   });
 }
+
+int lode_model_update_from_file(lode_model* model, const char* lines_path, const char* element,
+                                const lode_update_params* params) {
+  if (!model) return LODE_INVALID_INPUT;
+  lode::Polylines lines;
+  const int read = guarded(model->error, [&] {
+    require(lines_path != nullptr, "lode_model_update_from_file: lines_path is NULL");
+    std::vector<std::string> warnings;
+    lode::io::ReadOptions o;
+    if (element) o.element = element;
+    o.warnings = &warnings;
+    lines = lode::io::read_polylines(lines_path, o);
+    model->warnings.clear();
+    for (const std::string& w : warnings) model->warnings += w + "\n";
+  });
+  if (read != LODE_OK) return read;
+  // The arrays lode_model_update takes, so both entry points check and run one path.
+  std::vector<double> xyz;
+  std::vector<uint8_t> closed;
+  try {
+    xyz.resize(3 * lines.num_points());
+    closed.assign(lines.closed.begin(), lines.closed.end());
+  } catch (const std::bad_alloc&) {
+    set_error(model->error, "out of memory");
+    return LODE_INTERNAL;
+  }
+  for (std::size_t i = 0; i < lines.num_points(); ++i) {
+    xyz[3 * i] = lines.x[i];
+    xyz[3 * i + 1] = lines.y[i];
+    xyz[3 * i + 2] = lines.z[i];
+  }
+  return lode_model_update(model, xyz.data(), lines.start.data(), closed.data(), lines.num_polylines(), params);
+}
+
+const char* lode_model_warnings(const lode_model* model) { return model ? model->warnings.c_str() : ""; }
+
+const char* lode_model_units(const lode_model* model) { return model ? model->units.c_str() : ""; }
 
 int lode_model_last_report(const lode_model* model, lode_update_report* out) {
   if (!model || !out) return LODE_INVALID_INPUT;

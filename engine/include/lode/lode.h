@@ -95,6 +95,14 @@ int lode_model_create(const double* xyz, size_t nv, const uint32_t* tri, size_t 
 /* The same, and on failure writes the message (truncated, NUL-terminated) into error[0..error_size). */
 int lode_model_create_ex(const double* xyz, size_t nv, const uint32_t* tri, size_t nf, lode_model** out, char* error,
                          size_t error_size);
+/* Builds a resident model from a mesh file, any format `lode` reads (by extension: .obj .ply .stl
+ * .off .ts .dxf .dtm .omf .vtp). element: for an OMF file, the surface to read by name or "#N" (the
+ * N-th, from 1); NULL or "": the file's only surface (LODE_INVALID_INPUT listing them when there are
+ * several). What the read skipped (other OMF elements, attributes) is in lode_model_warnings. On
+ * failure *out is NULL and the message (naming the file, line or element) is written into
+ * error[0..error_size) when error is not NULL. */
+int lode_model_create_from_file(const char* path, const char* element, lode_model** out, char* error,
+                                size_t error_size);
 /* NULL is accepted. */
 void lode_model_destroy(lode_model* model);
 
@@ -107,6 +115,18 @@ int lode_model_set_threads(lode_model* model, int threads);
  * (LODE_CONSTRAINT, the message names what is wrong). */
 int lode_model_update(lode_model* model, const double* xyz, const uint32_t* start, const uint8_t* closed,
                       size_t npolylines, const lode_update_params* params);
+/* lode_model_update with the control polylines of a file (.csv .obj .pl .dxf .str .gmt .omf .vtp ...).
+ * element: for an OMF file, the line set to read by name; NULL or "": every line set merged. The
+ * read's warnings replace those in lode_model_warnings. */
+int lode_model_update_from_file(lode_model* model, const char* lines_path, const char* element,
+                                const lode_update_params* params);
+/* What the handle's last file read skipped, one line each ("" when nothing, or no file was read);
+ * valid until the next call on that handle. */
+const char* lode_model_warnings(const lode_model* model);
+/* The length unit the model's mesh file declared: "m" or "ft" (GOCAD AXIS_UNIT, OMF units), ""
+ * when it declared none or the model was built from arrays. Lode never converts coordinates. */
+const char* lode_model_units(const lode_model* model);
+
 /* The figures of the last successful update (zeros before the first). */
 int lode_model_last_report(const lode_model* model, lode_update_report* out);
 
