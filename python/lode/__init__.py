@@ -16,6 +16,7 @@ from ._lode import (
     IoError,
     Mesh,
     Model,
+    ReadWarning,
     check,
     clip,
     model,
@@ -34,6 +35,6 @@ from ._lode import (
 
 __all__ = [
     "CancelFlag", "Cancelled", "ConstraintError", "Error", "InvalidInput", "IoError", "Mesh", "Model",
-    "check", "clip", "model", "read_mesh", "read_points", "read_polylines", "reconstruct", "repair",
+    "ReadWarning", "check", "clip", "model", "read_mesh", "read_points", "read_polylines", "reconstruct", "repair",
     "section", "simplify", "snap", "update", "write_mesh", "write_polylines",
 ]

@@ -77,10 +77,13 @@ py::array vertices_array(const PyMesh& m);
 /// or None).
 struct CallOptions {
   int threads = 0;
+  /// The model's length unit, "m" or "ft": the report's lengths carry it in their keys
+  /// (max_gap_m, area_m2, volume_m3), as the command's --units does. Coordinates are never converted.
+  std::string units = "m";
   std::shared_ptr<std::atomic<bool>> cancel;  ///< kept alive for the call
   [[nodiscard]] RunControl control() const;
 };
-CallOptions call_options(int threads, const py::object& cancel);
+CallOptions call_options(int threads, const py::object& cancel, const std::string& units = "m");
 
 /// Runs f() with the GIL released, inside a TBB arena of `threads` threads when threads > 0.
 template <class F>
@@ -98,6 +101,10 @@ py::dict report_dict(const std::string& json_text);
 
 /// PyMesh owning `m`.
 PyMesh own(Mesh m);
+
+/// Issues each message as a lode.ReadWarning (a UserWarning) with the GIL held: what a read
+/// skipped (OMF elements, attributes). Raises when the warnings filter turns them into errors.
+void warn_read(const std::vector<std::string>& messages);
 
 // ---- the parts of the module (one file each) ----
 void bind_errors(py::module_& m);

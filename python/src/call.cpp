@@ -20,10 +20,12 @@ RunControl CallOptions::control() const {
   return c;
 }
 
-CallOptions call_options(int threads, const py::object& cancel) {
+CallOptions call_options(int threads, const py::object& cancel, const std::string& units) {
   if (threads < 0) throw InvalidInput("threads: must be 0 or more (0: all cores), got " + std::to_string(threads));
+  if (units != "m" && units != "ft") throw InvalidInput("units: expected 'm' or 'ft', got '" + units + "'");
   CallOptions o;
   o.threads = threads;
+  o.units = units;
   if (!cancel.is_none()) {
     if (!py::isinstance<CancelFlag>(cancel)) throw InvalidInput("cancel: expected a lode.CancelFlag or None");
     o.cancel = cancel.cast<const CancelFlag&>().flag;

@@ -11,7 +11,7 @@ namespace {
 // Created once with the module and never freed: the translator may run until the interpreter
 // ends, and Python owns the class objects.
 struct Exceptions {
-  PyObject *error, *invalid, *constraint, *io, *cancelled;
+  PyObject *error, *invalid, *constraint, *io, *cancelled, *read_warning;
 };
 Exceptions* g_exceptions = nullptr;
 
@@ -38,6 +38,9 @@ void bind_errors(py::module_& m) {
   e->io = make(m, "IoError", e->error, "A file could not be opened, read, written or renamed. `lode` exits 2.");
   e->cancelled = make(m, "Cancelled", e->error,
                       "The call's lode.CancelFlag was raised; the call stopped and returned nothing.");
+  e->read_warning = make(m, "ReadWarning", PyExc_UserWarning,
+                         "Something a read skipped: an OMF element of a kind Lode does not use, an attribute, "
+                         "the surfaces not picked by element=. The read itself succeeded.");
   g_exceptions = e;
   py::register_exception_translator([](std::exception_ptr p) {
     try {
@@ -54,6 +57,11 @@ void bind_errors(py::module_& m) {
       PyErr_SetString(g_exceptions->error, x.what());
     }
   });
+}
+
+void warn_read(const std::vector<std::string>& messages) {
+  for (const std::string& w : messages)
+    if (PyErr_WarnEx(g_exceptions->read_warning, w.c_str(), 1) != 0) throw py::error_already_set();
 }
 
 }  // namespace lode::python

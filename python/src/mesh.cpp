@@ -1,5 +1,8 @@
 // lode.Mesh and the readers and writers of meshes, polylines and points.
+#include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
+
+#include <optional>
 
 #include "binding.hpp"
 #include "lode/check.hpp"
@@ -8,6 +11,13 @@
 namespace lode::python {
 
 namespace {
+
+io::ReadOptions read_options(const std::optional<std::string>& element, std::vector<std::string>& warnings) {
+  io::ReadOptions o;
+  if (element) o.element = *element;
+  o.warnings = &warnings;
+  return o;
+}
 
 std::string with_commas(std::size_t n) {
   std::string s = std::to_string(n);
@@ -72,10 +82,17 @@ array.copy() for a writable array.)")
                " faces" + (s.model ? ", of a lode.Model" : "") + ")";
       });
 
-  m.def("read_mesh", [](const std::filesystem::path& path) {
-    return own(run_released(CallOptions{}, [&] { return io::read_mesh(path); }));
-  }, py::arg("path"), R"(Reads a mesh; the format from the extension (.obj .ply .stl .off .ts .dxf .dtm).
-Raises InvalidInput naming the file and line (or byte offset) at fault, IoError when it cannot be read.)");
+  m.def("read_mesh", [](const std::filesystem::path& path, const std::optional<std::string>& element) {
+    std::vector<std::string> warnings;
+    Mesh mesh = run_released(CallOptions{}, [&] { return io::read_mesh(path, read_options(element, warnings)); });
+    warn_read(warnings);
+    return own(std::move(mesh));
+  }, py::arg("path"), py::kw_only(), py::arg("element") = py::none(),
+        R"(Reads a mesh; the format from the extension (.obj .ply .stl .off .ts .dxf .dtm .omf .vtp).
+element: for an OMF file, the surface to read, by name or "#N" (the N-th, from 1); None: the file's
+only surface (InvalidInput listing them when there are several). What the read skipped (other
+elements, attributes) is issued as lode.ReadWarning. Raises InvalidInput naming the file and line
+(or byte offset, or element) at fault, IoError when it cannot be read.)");
   m.def("write_mesh", [](const PyMesh& mesh, const std::filesystem::path& path, bool binary) {
     const MeshReadLock lock(mesh);
     io::WriteOptions o;
@@ -84,19 +101,31 @@ Raises InvalidInput naming the file and line (or byte offset) at fault, IoError 
   }, py::arg("mesh"), py::arg("path"), py::arg("binary") = true,
         R"(Writes a mesh atomically (temporary file, then renamed); the format from the extension.
 binary: PLY and STL binary (the `lode` command's choice), else ASCII.)");
-  m.def("read_polylines", [](const std::filesystem::path& path) {
-    return polylines_to_list(run_released(CallOptions{}, [&] { return io::read_polylines(path); }));
-  }, py::arg("path"), R"(Reads polylines (.csv .obj .pl .dxf .str .gmt .utm) as a list of (k, 3) float64 arrays.
-A closed polyline ends with its first point repeated (how every text format marks a loop).)");
+  m.def("read_polylines", [](const std::filesystem::path& path, const std::optional<std::string>& element) {
+    std::vector<std::string> warnings;
+    const Polylines p =
+        run_released(CallOptions{}, [&] { return io::read_polylines(path, read_options(element, warnings)); });
+    warn_read(warnings);
+    return polylines_to_list(p);
+  }, py::arg("path"), py::kw_only(), py::arg("element") = py::none(),
+        R"(Reads polylines (.csv .obj .pl .dxf .str .gmt .utm .omf .vtp) as a list of (k, 3) float64 arrays.
+A closed polyline ends with its first point repeated (how every text format marks a loop).
+element: for an OMF file, the line set to read by name; None: every line set merged. What the read
+skipped is issued as lode.ReadWarning.)");
   m.def("write_polylines", [](const py::handle& lines, const std::filesystem::path& path) {
     const Polylines p = polylines_from_list(lines, "write_polylines: lines");
     run_released(CallOptions{}, [&] { io::write_polylines(p, path); });
   }, py::arg("lines"), py::arg("path"), R"(Writes a list of (k, 3) arrays as polylines, atomically. An array
 whose last point repeats its first (3 points or more) is a closed polyline.)");
-  m.def("read_points", [](const std::filesystem::path& path) {
-    return points_to_array(run_released(CallOptions{}, [&] { return io::read_points(path); }));
-  }, py::arg("path"), R"(Reads constraint points (.csv x,y,z[,nx,ny,nz] or .obj v) as an (n, 3) array, or
-(n, 6) with outward normals.)");
+  m.def("read_points", [](const std::filesystem::path& path, const std::optional<std::string>& element) {
+    std::vector<std::string> warnings;
+    const PointSet p = run_released(CallOptions{}, [&] { return io::read_points(path, read_options(element, warnings)); });
+    warn_read(warnings);
+    return points_to_array(p);
+  }, py::arg("path"), py::kw_only(), py::arg("element") = py::none(),
+        R"(Reads constraint points (.csv x,y,z[,nx,ny,nz], .obj v, or an OMF file's point sets) as an
+(n, 3) array, or (n, 6) with outward normals. element: for an OMF file, the point set to read by
+name; None: every point set. What the read skipped is issued as lode.ReadWarning.)");
 }
 
 }  // namespace lode::python

@@ -34,18 +34,18 @@ void bind_operations(py::module_& m) {
   static const std::string update_doc = std::string(kUpdateDoc) + kUpdateKeywords;
   m.def(
       "check",
-      [](const PyMesh& mesh, bool self_intersections, std::size_t max_listed, int threads, const py::object& cancel) {
-        const CallOptions call = call_options(threads, cancel);
+      [](const PyMesh& mesh, bool self_intersections, std::size_t max_listed, const std::string& units, int threads, const py::object& cancel) {
+        const CallOptions call = call_options(threads, cancel, units);
         CheckParams p;
         p.self_intersections = self_intersections;
         p.max_listed = max_listed;
         p.control = call.control();
         const MeshReadLock lock(mesh);
         const CheckReport r = run_released(call, [&] { return check(*mesh.mesh, p); });
-        return report_dict(report_json(r));
+        return report_dict(report_json(r, call.units));
       },
       py::arg("mesh"), py::kw_only(), py::arg("self_intersections") = true, py::arg("max_listed") = 100,
-      py::arg("threads") = 0, py::arg("cancel") = py::none(),
+      py::arg("units") = "m", py::arg("threads") = 0, py::arg("cancel") = py::none(),
       R"(Verifies a wireframe (`lode check`): closure, manifoldness, orientation, degenerate and duplicate
 elements, self-intersections (exact; self_intersections=False skips the search), volume (model
 units cubed), area, bounding box; up to max_listed offending elements per defect. Returns the
@@ -65,15 +65,15 @@ dict `lode check --report` writes; "valid" says whether it bounds a solid.)");
           rp.control = a.params.control;
           return update(reconstruct(*mesh.mesh, rp).mesh, polylines, a.params);
         });
-        return mesh_and_report(std::move(r.mesh), report_json(r.report));
+        return mesh_and_report(std::move(r.mesh), report_json(r.report, a.call.units));
       },
       py::arg("mesh"), py::arg("lines"), update_doc.c_str());
 
   m.def(
       "snap",
       [](const PyMesh& mesh, const py::object& points, const py::object& lines, const py::object& boundary,
-         double tolerance, uint32_t rings, bool keep_left, bool clip, int threads, const py::object& cancel) {
-        const CallOptions call = call_options(threads, cancel);
+         double tolerance, uint32_t rings, bool keep_left, bool clip, const std::string& units, int threads, const py::object& cancel) {
+        const CallOptions call = call_options(threads, cancel, units);
         SnapInput in;
         if (!points.is_none()) in.points = points_from_array(points, "snap: points");
         in.lines = optional_lines(lines, "snap: lines");
@@ -86,11 +86,11 @@ dict `lode check --report` writes; "valid" says whether it bounds a solid.)");
         p.control = call.control();
         const MeshReadLock lock(mesh);
         SnapResult r = run_released(call, [&] { return snap(*mesh.mesh, in, p); });
-        return mesh_and_report(std::move(r.mesh), report_json(r.report));
+        return mesh_and_report(std::move(r.mesh), report_json(r.report, call.units));
       },
       py::arg("mesh"), py::arg("points") = py::none(), py::arg("lines") = py::none(), py::arg("boundary") = py::none(),
       py::kw_only(), py::arg("tolerance") = -1.0, py::arg("rings") = 2, py::arg("keep_left") = false,
-      py::arg("clip") = true, py::arg("threads") = 0, py::arg("cancel") = py::none(),
+      py::arg("clip") = true, py::arg("units") = "m", py::arg("threads") = 0, py::arg("cancel") = py::none(),
       R"(Snaps a mesh exactly to constraint points ((n, 3), or (n, 6) with normals), lines and boundary
 polylines (lists of (k, 3) arrays), then clips at the boundaries unless clip=False (`lode snap`,
 Zhong et al. 2022). tolerance: d_max in model units (negative: half the mean edge length);
@@ -99,9 +99,9 @@ Returns (Mesh, report dict).)");
 
   m.def(
       "clip",
-      [](const PyMesh& mesh, const py::handle& boundary, double tolerance, bool keep_left, int threads,
+      [](const PyMesh& mesh, const py::handle& boundary, double tolerance, bool keep_left, const std::string& units, int threads,
          const py::object& cancel) {
-        const CallOptions call = call_options(threads, cancel);
+        const CallOptions call = call_options(threads, cancel, units);
         SnapInput in;
         in.boundaries = polylines_from_list(boundary, "clip: boundary");
         SnapParams p;
@@ -115,10 +115,10 @@ Returns (Mesh, report dict).)");
           throw ConstraintError("clip: boundary " + std::to_string(r.report.boundaries_left.front()) +
                                 " lies farther than the tolerance " + std::to_string(r.report.tolerance) +
                                 " from the mesh; nothing was clipped or written");
-        return mesh_and_report(std::move(r.mesh), report_json(r.report));
+        return mesh_and_report(std::move(r.mesh), report_json(r.report, call.units));
       },
       py::arg("mesh"), py::arg("boundary"), py::kw_only(), py::arg("tolerance") = -1.0, py::arg("keep_left") = false,
-      py::arg("threads") = 0, py::arg("cancel") = py::none(),
+      py::arg("units") = "m", py::arg("threads") = 0, py::arg("cancel") = py::none(),
       R"(Snaps boundary polylines (closed, or open from border to border) into a mesh and keeps one side
 (`lode clip`): the right walking along each boundary seen from outside, or the left with
 keep_left=True. tolerance: d_max, model units (negative: half the mean edge length). Raises
@@ -126,9 +126,9 @@ ConstraintError when a boundary lies farther than that. Returns (Mesh, report di
 
   m.def(
       "reconstruct",
-      [](const PyMesh& mesh, double edge, double feature_angle, const py::object& features, int relax, int threads,
+      [](const PyMesh& mesh, double edge, double feature_angle, const py::object& features, int relax, const std::string& units, int threads,
          const py::object& cancel) {
-        const CallOptions call = call_options(threads, cancel);
+        const CallOptions call = call_options(threads, cancel, units);
         ReconstructParams p;
         p.edge = edge;
         p.feature_angle_deg = feature_angle;
@@ -139,12 +139,12 @@ ConstraintError when a boundary lies farther than that. Returns (Mesh, report di
         const MeshReadLock lock(mesh);
         ReconstructResult r = run_released(call, [&] { return reconstruct(*mesh.mesh, p); });
         py::dict report;
-        report["edge"] = edge;  // the command writes its --edge first
-        for (const auto& [k, v] : report_dict(report_json(r.report))) report[k] = v;
+        report[py::str("edge_" + call.units)] = edge;  // the command writes its --edge first
+        for (const auto& [k, v] : report_dict(report_json(r.report, call.units))) report[k] = v;
         return py::make_tuple(own(std::move(r.mesh)), report);
       },
       py::arg("mesh"), py::arg("edge"), py::kw_only(), py::arg("feature_angle") = 40.0,
-      py::arg("features") = py::none(), py::arg("relax") = 4, py::arg("threads") = 0, py::arg("cancel") = py::none(),
+      py::arg("features") = py::none(), py::arg("relax") = 4, py::arg("units") = "m", py::arg("threads") = 0, py::arg("cancel") = py::none(),
       R"(Rebuilds a wireframe into a uniform mesh of facet side edge = l_rec (model units), keeping creases
 sharper than feature_angle degrees and the feature polylines given (`lode reconstruct`, Li et al.
 2021 section 2.2); relax: remeshing iterations. Returns (Mesh, report dict).)");
@@ -152,9 +152,9 @@ sharper than feature_angle degrees and the feature polylines given (`lode recons
   m.def(
       "model",
       [](const py::object& points, const py::object& lines, const py::object& boundary, double cell, double offset,
-         double tolerance, int band, uint32_t leaf_points, bool snap, bool keep_left, int threads,
+         double tolerance, int band, uint32_t leaf_points, bool snap, bool keep_left, const std::string& units, int threads,
          const py::object& cancel) {
-        const CallOptions call = call_options(threads, cancel);
+        const CallOptions call = call_options(threads, cancel, units);
         if (points.is_none() && lines.is_none())
           throw InvalidInput("model: give points or lines (the data to interpolate)");
         ImplicitModelInput in;
@@ -172,11 +172,11 @@ sharper than feature_angle degrees and the feature polylines given (`lode recons
         p.control = call.control();
         if (!(cell > 0)) throw InvalidInput("model: cell must be greater than 0");
         ImplicitModelResult r = run_released(call, [&] { return implicit_model(in, p); });
-        return mesh_and_report(std::move(r.mesh), report_json(r.report));
+        return mesh_and_report(std::move(r.mesh), report_json(r.report, call.units));
       },
       py::arg("points") = py::none(), py::arg("lines") = py::none(), py::arg("boundary") = py::none(), py::kw_only(),
       py::arg("cell"), py::arg("offset") = -1.0, py::arg("tolerance") = -1.0, py::arg("band") = 2,
-      py::arg("leaf_points") = 40, py::arg("snap") = true, py::arg("keep_left") = false, py::arg("threads") = 0,
+      py::arg("leaf_points") = 40, py::arg("snap") = true, py::arg("keep_left") = false, py::arg("units") = "m", py::arg("threads") = 0,
       py::arg("cancel") = py::none(),
       R"(Builds an orebody from constraint points ((n, 3), or (n, 6) with outward normals), section loops and
 lines, and boundaries by RBF interpolation (partition of unity) on a band of voxels of side cell
@@ -189,8 +189,8 @@ half width in voxels; leaf_points: octree leaf capacity. Returns (Mesh, report d
       [](const PyMesh& mesh, std::optional<double> ratio, std::optional<std::size_t> faces,
          std::optional<double> max_error, const py::object& lock_lines, std::optional<double> lock_distance,
          double feature_angle, bool free_borders, double normal_turn, double min_quality, bool self_intersections,
-         int threads, const py::object& cancel) {
-        const CallOptions call = call_options(threads, cancel);
+         const std::string& units, int threads, const py::object& cancel) {
+        const CallOptions call = call_options(threads, cancel, units);
         if (!ratio && !faces && !max_error) throw InvalidInput("simplify: give ratio or faces, and/or max_error");
         if (ratio && faces) throw InvalidInput("simplify: give ratio or faces, not both");
         if (ratio && *ratio >= 1) throw InvalidInput("simplify: ratio must be below 1");
@@ -218,18 +218,19 @@ half width in voxels; leaf_points: octree leaf capacity. Returns (Mesh, report d
         });
         // The command's own fields first (its limits as given), then the report.
         py::dict report;
-        if (lock_distance) report["lock_distance"] = *lock_distance;
+        const std::string len = "_" + call.units;  // the lengths' key suffix, as the command's
+        if (lock_distance) report[py::str("lock_distance" + len)] = *lock_distance;
         report["ratio"] = ratio ? py::cast(*ratio) : py::none();
         report["faces"] = faces ? py::cast(*faces) : py::none();
-        report["max_error_limit"] = max_error ? py::cast(*max_error) : py::none();
+        report[py::str("max_error_limit" + len)] = max_error ? py::cast(*max_error) : py::none();
         report["feature_angle_deg"] = feature_angle;
-        for (const auto& [k, v] : report_dict(report_json(r.report, out))) report[k] = v;
+        for (const auto& [k, v] : report_dict(report_json(r.report, out, call.units))) report[k] = v;
         return py::make_tuple(own(std::move(r.mesh)), report);
       },
       py::arg("mesh"), py::kw_only(), py::arg("ratio") = py::none(), py::arg("faces") = py::none(),
       py::arg("max_error") = py::none(), py::arg("lock_lines") = py::none(), py::arg("lock_distance") = py::none(),
       py::arg("feature_angle") = 60.0, py::arg("free_borders") = false, py::arg("normal_turn") = 90.0,
-      py::arg("min_quality") = 0.1, py::arg("self_intersections") = true, py::arg("threads") = 0,
+      py::arg("min_quality") = 0.1, py::arg("self_intersections") = true, py::arg("units") = "m", py::arg("threads") = 0,
       py::arg("cancel") = py::none(),
       R"(Simplifies by quadric-error edge collapses (`lode simplify`, Li et al. 2021 section 2.5) to ratio
 (output / input faces, in [0, 1)) or faces (a face count), and/or until a collapse would err more
@@ -241,8 +242,8 @@ Returns (Mesh, report dict); the report's output_check is lode.check of the resu
   m.def(
       "repair",
       [](const PyMesh& mesh, double merge_tolerance, std::size_t max_hole_edges, bool fill_holes,
-         bool self_intersections, int threads, const py::object& cancel) {
-        const CallOptions call = call_options(threads, cancel);
+         bool self_intersections, const std::string& units, int threads, const py::object& cancel) {
+        const CallOptions call = call_options(threads, cancel, units);
         RepairParams p;
         p.merge_tolerance = merge_tolerance;
         p.max_hole_edges = max_hole_edges;
@@ -251,10 +252,10 @@ Returns (Mesh, report dict); the report's output_check is lode.check of the resu
         p.control = call.control();
         const MeshReadLock lock(mesh);
         RepairResult r = run_released(call, [&] { return repair(*mesh.mesh, p); });
-        return mesh_and_report(std::move(r.mesh), report_json(r.report));
+        return mesh_and_report(std::move(r.mesh), report_json(r.report, call.units));
       },
       py::arg("mesh"), py::kw_only(), py::arg("merge_tolerance") = -1.0, py::arg("max_hole_edges") = 200,
-      py::arg("fill_holes") = true, py::arg("self_intersections") = true, py::arg("threads") = 0,
+      py::arg("fill_holes") = true, py::arg("self_intersections") = true, py::arg("units") = "m", py::arg("threads") = 0,
       py::arg("cancel") = py::none(),
       R"(Repairs a wireframe (`lode repair`): welds vertices closer than merge_tolerance (model units;
 negative: 1e-7 of the bounding-box diagonal), drops degenerate and duplicate faces, splits
@@ -264,8 +265,8 @@ self-intersections. Returns (Mesh, report dict); "valid" says whether the result
   m.def(
       "section",
       [](const PyMesh& mesh, const py::object& axis, double at, std::optional<std::vector<double>> plane,
-         double spacing, double offset, double step, int threads, const py::object& cancel) {
-        const CallOptions call = call_options(threads, cancel);
+         double spacing, double offset, double step, const std::string& units, int threads, const py::object& cancel) {
+        const CallOptions call = call_options(threads, cancel, units);
         SectionParams p;
         p.at = at;
         p.spacing = spacing;
@@ -288,10 +289,10 @@ self-intersections. Returns (Mesh, report dict); "valid" says whether the result
         p.control = call.control();
         const MeshReadLock lock(mesh);
         SectionResult r = run_released(call, [&] { return section(*mesh.mesh, p); });
-        return py::make_tuple(polylines_to_list(r.lines), report_dict(report_json(r.report, p)));
+        return py::make_tuple(polylines_to_list(r.lines), report_dict(report_json(r.report, p, call.units)));
       },
       py::arg("mesh"), py::kw_only(), py::arg("axis") = py::none(), py::arg("at") = 0.5, py::arg("plane") = py::none(),
-      py::arg("spacing") = 0.0, py::arg("offset") = 0.0, py::arg("step") = 0.0, py::arg("threads") = 0,
+      py::arg("spacing") = 0.0, py::arg("offset") = 0.0, py::arg("step") = 0.0, py::arg("units") = "m", py::arg("threads") = 0,
       py::arg("cancel") = py::none(),
       R"(Cuts a mesh by planes (`lode section`): axis 'x', 'y' or 'z' at `at` (a fraction 0..1 of the mesh's
 extent), or plane = (px, py, pz, nx, ny, nz) in model units; spacing > 0 adds parallel planes that

@@ -50,7 +50,7 @@ different models run at once in different threads (the GIL is released).)")
                           " numpy array(s) view the model's mesh and the update may move its buffers; delete "
                           "them or take copies (array.copy(), Model.mesh.copy()) first");
             const UpdateReport r = run_released(a.call, [&] { return self->model.update(polylines, a.params); });
-            return report_dict(report_json(r));
+            return report_dict(report_json(r, a.call.units));
           },
           py::arg("lines"), update_doc.c_str())
       .def_property_readonly(
@@ -62,18 +62,18 @@ different models run at once in different threads (the GIL is released).)")
           ".copy() detaches a snapshot.")
       .def(
           "check",
-          [](const std::shared_ptr<ResidentModel>& self, bool self_intersections, std::size_t max_listed, int threads,
+          [](const std::shared_ptr<ResidentModel>& self, bool self_intersections, std::size_t max_listed, const std::string& units, int threads,
              const py::object& cancel) {
-            const CallOptions call = call_options(threads, cancel);
+            const CallOptions call = call_options(threads, cancel, units);
             CheckParams p;
             p.self_intersections = self_intersections;
             p.max_listed = max_listed;
             p.control = call.control();
             const auto lock = lock_model(*self);
             const CheckReport r = run_released(call, [&] { return check(self->model.mesh(), p); });
-            return report_dict(report_json(r));
+            return report_dict(report_json(r, call.units));
           },
-          py::kw_only(), py::arg("self_intersections") = true, py::arg("max_listed") = 100, py::arg("threads") = 0,
+          py::kw_only(), py::arg("self_intersections") = true, py::arg("max_listed") = 100, py::arg("units") = "m", py::arg("threads") = 0,
           py::arg("cancel") = py::none(), "lode.check of the resident mesh (the dict `lode check --report` writes).")
       .def("__repr__", [](const std::shared_ptr<ResidentModel>& self) {
         const auto lock = lock_model(*self);

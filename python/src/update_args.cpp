@@ -30,6 +30,7 @@ UpdateArgs update_args(const py::kwargs& kwargs, bool one_shot) {
   UpdateArgs a;
   UpdateParams& p = a.params;
   int threads = 0;
+  std::string units = "m";
   py::object cancel = py::none();
   for (const auto& [key, value] : kwargs) {
     const std::string k = py::str(key);
@@ -63,6 +64,7 @@ UpdateArgs update_args(const py::kwargs& kwargs, bool one_shot) {
     else if (k == "collapse") p.remesh_collapse = get<bool>(value, k, "a bool");
     else if (k == "repair_rounds") p.repair_rounds = get<int>(value, k, "an integer");
     else if (k == "threads") threads = get<int>(value, k, "an integer");
+    else if (k == "units") units = get<std::string>(value, k, "'m' or 'ft'");
     else if (k == "cancel") cancel = py::reinterpret_borrow<py::object>(value);
     else if (one_shot && k == "simplify") p.simplify_ratio = get<double>(value, k, "a number");
     else if (one_shot && k == "simplify_lock_distance") p.simplify_lock_distance = get<double>(value, k, "a number");
@@ -73,7 +75,7 @@ UpdateArgs update_args(const py::kwargs& kwargs, bool one_shot) {
                               ? " (only lode.update takes it: a resident model keeps its mesh)"
                               : std::string()));
   }
-  a.call = call_options(threads, cancel);
+  a.call = call_options(threads, cancel, units);
   p.control = a.call.control();
   return a;
 }

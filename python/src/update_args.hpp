@@ -37,6 +37,7 @@ mine coordinates):
   remesh=True                 remesh the ROI locally before and after the solve
   collapse=True               collapse the needles the embedding makes (the CLI's --no-collapse: False)
   repair_rounds=6             relaxation rounds against self-intersections (0: only report)
+  units="m"                   the model's length unit ("m" or "ft"), in the report's keys (max_gap_m)
   threads=0                   TBB threads for this call (0: all cores)
   cancel=None                 a lode.CancelFlag)";
 
