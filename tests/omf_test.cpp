@@ -515,3 +515,53 @@ TEST(OmfCli, BatchJobsReadAndWriteOmf) {
   const io::OmfProject all = io::read_omf(everything);
   EXPECT_EQ(io::read_mesh(dir / "t.omf"), all.surfaces[2].mesh);
 }
+
+// --element over a command's inputs: each OMF input reads the named elements of its kind, and
+// a name that no input read is an error (exit 2, what the files hold listed), nothing written.
+TEST(OmfCli, ElementPicksByKindAcrossInputs) {
+  test::TempDir dir;
+  const std::string pyramid = test::real_path("omf/pyramid.omf").string();
+  const std::string everything = test::real_path("omf/one_of_everything.omf").string();
+  // One file, two kinds: the only surface as the mesh, the named line set as the lines.
+  auto r = test::run_lode({"snap", "--mesh", pyramid, "--lines", pyramid, "--element", "Pyramid outline", "--out",
+                           (dir / "s.obj").string(), "--report", (dir / "s.json").string()});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  io::ReadOptions outline;
+  outline.element = "Pyramid outline";
+  const std::string lines_total = "\"lines\": {\n    \"total\": " +
+                                  std::to_string(io::read_polylines(pyramid, outline).num_polylines()) + ",";
+  EXPECT_NE(test::read_text(dir / "s.json").find(lines_total), std::string::npos) << lines_total;
+  // Two names, two kinds, one file: a mesh and lines of one_of_everything.
+  r = test::run_lode({"update", "--mesh", everything, "--lines", everything, "--element", "Pyramid surface", "--element",
+                      "Pyramid lines", "--out", (dir / "u.ply").string(), "--quiet"});
+  EXPECT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.err;
+  // A misspelt surface: named in the error with the file's elements.
+  r = test::run_lode({"check", "--mesh", everything, "--element", "Pyramid surfac"});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("'Pyramid surfac' names none of the surfaces"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("'Composite/Cube faces'"), std::string::npos) << r.err;
+  // A name of a kind the command does not read.
+  r = test::run_lode({"check", "--mesh", everything, "--element", "Pyramid surface", "--element", "Pyramid points"});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("--element 'Pyramid points': no input read an element so named"), std::string::npos) << r.err;
+  // reconstruct and loft take it too (they did not before).
+  r = test::run_lode({"reconstruct", "--mesh", everything, "--element", "Composite/Cube faces", "--edge", "0.2", "--out",
+                      (dir / "cube.ply").string(), "--quiet"});
+  EXPECT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.err;
+  EXPECT_TRUE(fs::exists(dir / "cube.ply"));
+  r = test::run_lode({"loft", "--lines", everything, "--element", "Nope", "--out", (dir / "loft.ply").string()});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "loft.ply"));
+  // lode batch: a name or a list.
+  const std::string manifest = R"({"jobs": [
+    {"command": "check", "params": {"mesh": ")" + everything + R"(", "element": ["Pyramid surface"]}},
+    {"command": "snap", "params": {"mesh": ")" + pyramid + R"(", "lines": ")" + pyramid + R"(",
+      "element": "Pyramid outline", "out": ")" + (dir / "bs.obj").string() + R"("}},
+    {"command": "check", "params": {"mesh": ")" + everything + R"(", "element": "Nope"}}]})";
+  write_all(dir / "m.json", manifest);
+  r = test::run_lode({"batch", (dir / "m.json").string()});
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("job 2 (check) failed, exit 2"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("2 ok"), std::string::npos) << r.err;
+  EXPECT_EQ(io::read_mesh(dir / "bs.obj"), io::read_mesh(dir / "s.obj"));
+}

@@ -13,7 +13,7 @@ namespace lode::io {
 
 ElementPicker::ElementPicker(std::vector<std::string> names) : names_(std::move(names)), used_(names_.size(), false) {}
 
-std::vector<std::string> ElementPicker::pick(const std::filesystem::path& path, Kind kind) {
+std::vector<std::string> ElementPicker::pick(const std::filesystem::path& path, Kind kind, std::size_t* count) {
   if (names_.empty() || format_of(path) != Format::omf) return {};
   const OmfProject p = read_omf(path);
   std::vector<std::string> surfaces, line_sets, point_sets;
@@ -29,6 +29,7 @@ std::vector<std::string> ElementPicker::pick(const std::filesystem::path& path, 
   held_.push_back(path.string() + ": " + list("surfaces", surfaces) + "; " + list("line sets", line_sets) + "; " +
                   list("point sets", point_sets));
   const std::vector<std::string>& of_kind = kind == Kind::surface ? surfaces : kind == Kind::line_set ? line_sets : point_sets;
+  if (count) *count = of_kind.size();
   std::vector<std::string> picked;  // the element names (a "#N" turned into the N-th one's name)
   for (std::size_t n = 0; n < names_.size(); ++n) {
     const std::string& name = names_[n];
@@ -47,7 +48,15 @@ std::vector<std::string> ElementPicker::pick(const std::filesystem::path& path, 
 }
 
 Mesh ElementPicker::read_mesh(const std::filesystem::path& path, std::vector<std::string>* warnings) {
-  const std::vector<std::string> picked = pick(path, Kind::surface);
+  std::size_t surfaces = 0;
+  const std::vector<std::string> picked = pick(path, Kind::surface, &surfaces);
+  // Several surfaces and none named: the names given were meant for this file (misspelt, or
+  // of another kind), so say so rather than only "pick one".
+  if (picked.empty() && surfaces > 1) {
+    std::string given;
+    for (const std::string& n : names_) given += (given.empty() ? "" : ", ") + detail::quote(n);
+    throw InvalidInput("--element " + given + " names none of the surfaces (" + held_.back() + "); name one, or #N");
+  }
   if (picked.size() > 1)
     throw InvalidInput(path.string() + ": --element names " + std::to_string(picked.size()) + " surfaces (" +
                        detail::quote(picked[0]) + ", " + detail::quote(picked[1]) + "); a mesh input reads one");

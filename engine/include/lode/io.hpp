@@ -89,7 +89,8 @@ class ElementPicker {
 
  private:
   enum class Kind { surface, line_set, point_set };
-  std::vector<std::string> pick(const std::filesystem::path& path, Kind kind);
+  /// The names naming elements of `kind` in `path`; `of_kind` receives how many it holds.
+  std::vector<std::string> pick(const std::filesystem::path& path, Kind kind, std::size_t* of_kind = nullptr);
   std::vector<std::string> names_;
   std::vector<bool> used_;
   std::vector<std::string> held_;  ///< per OMF input: "file: surfaces 'a'; line sets 'b'; point sets none"
