@@ -93,6 +93,9 @@ function reportPanel(meta) {
   const m = meta.units === 'ft' ? 'ft' : 'm';
   const rows = [];
   const get = (path) => path.split('.').reduce((o, k) => (o && typeof o === 'object' ? o[k] : undefined), r);
+  // A report's lengths carry its unit in their keys (max_gap_m, volume_after_m3; README "Reports").
+  const u = r && r.units === 'ft' ? 'ft' : r && r.units === 'm' ? 'm' : m;
+  const len = (key) => get(key + '_' + u), vol = (key) => get(key + '_' + u + '3');
   const add = (label, value, unit = '') => {
     if (value !== undefined && value !== null) rows.push([label, fmt(value) + (unit ? ' ' + unit : '')]);
   };
@@ -106,16 +109,16 @@ function reportPanel(meta) {
     add('control points', r.samples);
     add('ROI vertices', r.roi_vertices);
     add('vertices moved', r.vertices_moved);
-    add('max displacement', r.max_displacement, m);
+    add('max displacement', len('max_displacement'), u);
     add('snap ratio', r.snap_ratio);
-    add('max snap gap', r.max_snap_gap, m);
+    add('max snap gap', len('max_snap_gap'), u);
     add('point snap ratio', get('points.snap_ratio'));
     add('line snap ratio', r.line_snap_ratio);
-    add('max gap', r.max_gap, m);
+    add('max gap', len('max_gap'), u);
     add('faces clipped', r.faces_clipped);
-    add('Hausdorff', get('hausdorff.two_sided'), m);
-    add('volume before', r.volume_before, m + '³');
-    add('volume after', r.volume_after, m + '³');
+    add('Hausdorff', get('hausdorff_' + u + '.two_sided'), u);
+    add('volume before', vol('volume_before'), u + '³');
+    add('volume after', vol('volume_after'), u + '³');
     const ov = r.output_valid;
     if (ov && typeof ov === 'object') add('output valid', ov.valid !== undefined ? ov.valid : (ov.closed && ov.manifold));
     const t = r.timings_s;
