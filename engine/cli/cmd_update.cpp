@@ -24,6 +24,7 @@ std::string update_summary(const UpdateReport& r, const std::string& unit) {
       why.push_back(std::to_string(r.self_intersecting_pairs) +
                     " self-intersecting face pairs left in the ROI (the edit runs the surface into itself, or into "
                     "another part of the body)");
+    if (r.degenerate_faces) why.push_back(std::to_string(r.degenerate_faces) + " degenerate faces (collinear corners) in the ROI");
     if (!r.output_closed) why.push_back("the output is not closed");
     if (!r.output_manifold) why.push_back("the output is not manifold");
     if (!r.segments_covered) {

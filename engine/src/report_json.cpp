@@ -130,6 +130,7 @@ Json update_report_json(const UpdateReport& r, const Units& u) {
                        {"manifold", r.output_manifold},
                        {"segments_covered", r.segments_covered},
                        {"self_intersecting_pairs_in_roi", r.self_intersecting_pairs},
+                       {"degenerate_faces_in_roi", r.degenerate_faces},
                        {"self_intersections_found", r.self_intersections_found},
                        {"self_intersections_fixed", r.self_intersections_fixed},
                        {"vertices_relaxed", r.vertices_relaxed},

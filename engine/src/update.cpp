@@ -20,6 +20,7 @@
 #include "kernels/edit/embed.hpp"
 #include "kernels/edit/local_remesh.hpp"
 #include "kernels/geometry/measures.hpp"
+#include "kernels/geometry/predicates.hpp"
 #include "kernels/geometry/tri_tri_intersect.hpp"
 #include "kernels/polyline/preprocess.hpp"
 #include "kernels/spatial/fan_certificate.hpp"
@@ -555,8 +556,19 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
     // ones this update made) and every list of vertex ids renumbered.
     auto drop_collapsed = [&](const LocalRemeshStats& rs) {
       md.target.ensure(mesh.num_vertices());
+      using Kind = LocalRemeshStats::ChainEvent::Kind;
       for (const LocalRemeshStats::ChainEvent& ev : rs.chain_events) {
-        if (!ev.insert) {
+        if (ev.kind == Kind::slid) {
+          const auto [v, w] = ev.moved;
+          const uint32_t k = md.target.get(v), kw = md.target.get(w);
+          const double t = ev.inserted.t;
+          for (int d = 0; d < 3; ++d) er.target[3 * k + d] = (1 - t) * er.target[3 * k + d] + t * er.target[3 * kw + d];
+          ux[k] = er.target[3 * k] - mesh.x[v];
+          uy[k] = er.target[3 * k + 1] - mesh.y[v];
+          uz[k] = er.target[3 * k + 2] - mesh.z[v];
+          continue;
+        }
+        if (ev.kind == Kind::took_place) {
           const auto [u, w] = ev.moved;
           const uint32_t k = md.target.get(u);
           md.target.set(w, k);
@@ -616,6 +628,7 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
       rep.remesh_moves += rs.moves;
       rep.remesh_collapses += rs.collapses;
       rep.remesh_apex_snaps += rs.apex_snaps;
+      rep.remesh_slides += rs.slides;
       if (!rs.removed.empty() || !rs.chain_events.empty()) drop_collapsed(rs);
       md.target.ensure(mesh.num_vertices());
       rep.roi_vertices = roi.size();
@@ -725,6 +738,10 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
       // The chains are on their control segments now: a collapse along a chain, a vertex
       // taking a chain vertex's place and an apex moved onto a chain edge all keep them there.
       post.collapse = params.remesh_collapse;
+      // Chain vertices slide along their chains only here, where the chains are straight on
+      // their control segments: before the solve a slide moves a target as well, and on the
+      // Babbitt sweep that folded one edit (x 0.15, +25 ft) for no gain in quality.
+      post.slide = params.remesh_collapse;
       remesh_pass(stretched, post);
     }
     rep.roi_min_angle_after_deg = min_angle_of(mesh, roi_faces);
@@ -952,18 +969,20 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
                   continue;
                 const uint32_t other = face_of(md.ct.opp[c]);
                 if (!flip_edge(em, c)) continue;
+                // Kept or flipped back, the two faces are listed: flipped back, their ids may hold
+                // each other's corners (a pair listed under them would be stale).
+                flipped_faces.push_back(face), flipped_faces.push_back(other);
                 const std::size_t now = local_count(region);
                 if (now < base) {
                   base = now;
                   any = true;
-                  flipped_faces.push_back(face), flipped_faces.push_back(other);
                   ++rep.edges_flipped;
                 } else {
                   flip_edge(em, next_corner(c));  // the new edge is opposite next(c): flip it back
                 }
               }
           }
-          if (!any) break;
+          if (flipped_faces.empty()) break;
           std::sort(flipped_faces.begin(), flipped_faces.end());
           flipped_faces.erase(std::unique(flipped_faces.begin(), flipped_faces.end()), flipped_faces.end());
           md.scene->update(view(mesh), flipped_faces);
@@ -976,6 +995,7 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
           std::sort(still.begin(), still.end());
           still.erase(std::unique(still.begin(), still.end()), still.end());
           pairs = std::move(still);
+          if (!any) break;
         }
       }
       rep.self_intersecting_pairs = pairs.size();
@@ -1051,6 +1071,7 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
         return triangle_max_cos(t[0].data(), t[1].data(), t[2].data());
       };
       double worst_before = -1, worst_after = -1, worst_created = -1;
+      std::vector<std::pair<uint32_t, double>> created_low;  // created faces under 20 degrees
       for (uint32_t f : changed_faces) {
         const double after = max_cos_of({now_pos(mesh.tri[3 * f]), now_pos(mesh.tri[3 * f + 1]), now_pos(mesh.tri[3 * f + 2])});
         bin(after, rep.quality_after.histogram);
@@ -1065,6 +1086,7 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
           bin(after, rep.quality_created.histogram);
           worst_created = std::max(worst_created, after);
           ++rep.quality_created.faces;
+          if (after > kCos[2]) created_low.push_back({f, after});
         }
         if (f >= journal.faces) continue;
         std::array<std::array<double, 3>, 3> t;
@@ -1082,12 +1104,68 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
           rep.moved_faces_made_below_5 += !(before > kCos[0]) && after > kCos[0] ? 1 : 0;
         }
       }
+      // Which of the created faces under 20 degrees the input had as bad there: the input's
+      // worst face at each of their input vertices, from the faces the update rewrote (their
+      // first corners and positions) and the untouched faces around the vertex (first
+      // positions). Only when there are such faces: O(rewritten corners).
+      if (!created_low.empty()) {
+        std::vector<uint32_t> rewritten;
+        for (const auto& [c, v] : journal.tri)
+          if (c / 3 < journal.faces) rewritten.push_back(c / 3);
+        std::sort(rewritten.begin(), rewritten.end());
+        rewritten.erase(std::unique(rewritten.begin(), rewritten.end()), rewritten.end());
+        std::vector<std::pair<uint32_t, double>> was_at;  // (input vertex, a face's cosine there)
+        for (uint32_t f : rewritten) {
+          std::array<std::array<double, 3>, 3> t;
+          uint32_t o[3];
+          for (int k = 0; k < 3; ++k) {
+            const uint32_t c = 3 * f + static_cast<uint32_t>(k);
+            const uint32_t ov = orig_vertex(c);
+            o[k] = ov != IndexScratch::kNone ? ov : mesh.tri[c];
+            t[static_cast<std::size_t>(k)] = old_pos(o[k]);
+          }
+          const double mc = max_cos_of(t);
+          for (uint32_t v : o)
+            if (v < journal.vertices) was_at.push_back({v, mc});
+        }
+        std::sort(was_at.begin(), was_at.end());
+        auto worst_input_at = [&](uint32_t v) {
+          double w = -1;
+          for (auto it = std::lower_bound(was_at.begin(), was_at.end(), std::pair<uint32_t, double>{v, -2.0});
+               it != was_at.end() && it->first == v; ++it)
+            w = std::max(w, it->second);
+          for_each_fan_corner(md.ct, v, [&](uint32_t c) {
+            const uint32_t g = face_of(c);
+            if (g >= journal.faces || std::binary_search(rewritten.begin(), rewritten.end(), g)) return;
+            w = std::max(w, max_cos_of({old_pos(mesh.tri[3 * g]), old_pos(mesh.tri[3 * g + 1]), old_pos(mesh.tri[3 * g + 2])}));
+          });
+          return w;
+        };
+        for (const auto& [f, mc] : created_low) {
+          double input_worst = -1;
+          for (int k = 0; k < 3; ++k)
+            if (const uint32_t v = mesh.tri[3 * f + k]; v < journal.vertices) input_worst = std::max(input_worst, worst_input_at(v));
+          if (!(mc <= input_worst + 1e-12)) continue;
+          ++rep.created_below_20_inherited;
+          if (mc > kCos[0]) ++rep.created_below_5_inherited;
+        }
+      }
       auto degrees = [](double mc) { return mc < -0.5 ? 180.0 : std::acos(std::clamp(mc, -1.0, 1.0)) * 180 / std::numbers::pi; };
       rep.quality_before.min_angle_deg = degrees(worst_before);
       rep.quality_after.min_angle_deg = degrees(worst_after);
       rep.quality_created.min_angle_deg = degrees(worst_created);
     }
-    rep.output_valid = rep.output_manifold && rep.self_intersecting_pairs == 0 && (rep.output_closed || !input_closed) &&
+    // Degenerate faces (exactly collinear corners: no normal, no orientation) among the ROI's,
+    // as `lode check` tests them; the self-intersection search above cannot see them.
+    for (uint32_t f : roi_faces) {
+      const uint32_t a = mesh.tri[3 * f], b = mesh.tri[3 * f + 1], c = mesh.tri[3 * f + 2];
+      const bool flat = orient2d(mesh.x[a], mesh.y[a], mesh.x[b], mesh.y[b], mesh.x[c], mesh.y[c]) == 0 &&
+                        orient2d(mesh.y[a], mesh.z[a], mesh.y[b], mesh.z[b], mesh.y[c], mesh.z[c]) == 0 &&
+                        orient2d(mesh.z[a], mesh.x[a], mesh.z[b], mesh.x[b], mesh.z[c], mesh.x[c]) == 0;
+      if (a == b || b == c || a == c || flat) ++rep.degenerate_faces;
+    }
+    rep.output_valid = rep.output_manifold && rep.self_intersecting_pairs == 0 && rep.degenerate_faces == 0 &&
+                       (rep.output_closed || !input_closed) &&
                        rep.segments_covered;
     // Volume: splits keep the surface, so only the ROI faces change it.
     rep.volume_after = md.volume + (roi_volume6() - roi_volume6_before) / 6.0;
@@ -1102,6 +1180,7 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
       s << "update: the result would not be valid (";
       const char* sep = "";
       if (rep.self_intersecting_pairs > 0) s << sep << rep.self_intersecting_pairs << " self-intersecting face pairs left in the ROI", sep = "; ";
+      if (rep.degenerate_faces > 0) s << sep << rep.degenerate_faces << " degenerate faces (collinear corners) in the ROI", sep = "; ";
       if (!rep.segments_covered) s << sep << "a control segment " << rep.max_snap_gap << " off the surface", sep = "; ";
       if (!rep.output_manifold) s << sep << "not manifold", sep = "; ";
       if (input_closed && !rep.output_closed) s << sep << "not closed";

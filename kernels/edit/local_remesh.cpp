@@ -133,11 +133,14 @@ class Remesher {
     }
     keep_.ensure(m_.num_vertices());
     for (uint32_t v : keep) keep_.set(v, 1);
+    min_start_ = p_.target_edge;
+    for (uint32_t v : locked)
+      if (in(v)) min_start_ = std::min(min_start_, start_size(v));
     focus_.assign(region_.size(), all_focus ? 1 : 0);
     for (uint32_t i = 0; i < region_.size(); ++i)
       if (in_focus.get(region_[i]) != IndexScratch::kNone) focus_[i] = 1;
-    // The distances from the locked vertices are computed when a long edge first needs them
-    // (most updates split nothing).
+    // The target field is computed when a long edge first needs it (most updates split
+    // nothing).
   }
 
   // Outside [20, 135] degrees near the focus, a needle or a cap elsewhere.
@@ -166,6 +169,7 @@ class Remesher {
       }
       // Apex snaps flip and move, never remove: the ids just listed stay valid.
       if (p_.collapse) apex_pass(bad_shape);
+      if (p_.slide) slide_pass(bad_shape);
       if (p_.flip) flip_passes(bad_shape);
       if (p_.relax) {
         std::vector<uint32_t> movers = movers_of(bad_shape);
@@ -189,21 +193,36 @@ class Remesher {
   IndexScratch local_;  // vertex -> index in region_
   IndexScratch chain_;  // the locked vertices
   std::vector<uint8_t> locked_, focus_, dead_;
-  std::vector<double> dist_;
-  bool have_dist_ = false;
+  std::vector<double> size_;  // the target edge length at each region vertex
+  bool have_size_ = false;
+  double min_start_ = 0;  // the smallest target at a locked vertex
   std::vector<double> rx_, ry_, rz_;  // the surface at the start, for projection
   std::vector<uint32_t> rtri_;
   std::unique_ptr<Scene> ref_;
 
   P3 pos(uint32_t v) const { return {m_.x[v], m_.y[v], m_.z[v]}; }
-  std::size_t work() const { return st_.splits + st_.flips + st_.moves + st_.collapses + st_.apex_snaps; }
+  std::size_t work() const { return st_.splits + st_.flips + st_.moves + st_.collapses + st_.apex_snaps + st_.slides; }
   uint32_t idx(uint32_t v) const { return local_.get(v); }
   bool in(uint32_t v) const { return local_.get(v) != IndexScratch::kNone; }
   bool edge_locked(uint32_t a, uint32_t b) const {
     return std::binary_search(locked_edges_.begin(), locked_edges_.end(), edge_key(a, b));
   }
-  double dist(uint32_t v) const { return dist_[idx(v)]; }
-  double target(double d) const { return std::min(p_.max_edge, p_.target_edge + p_.gradation * d); }
+  double size_at(uint32_t v) const { return size_[idx(v)]; }
+  double target(uint32_t a, uint32_t b) const { return std::min(p_.max_edge, 0.5 * (size_at(a) + size_at(b))); }
+
+  // The target at a locked vertex: target_edge, or the length of a shorter chain edge to
+  // another kept vertex (two control points closer than the target: the triangles beside that
+  // segment are made that small, not needles), never under a sixteenth of target_edge.
+  double start_size(uint32_t v) const {
+    double s = p_.target_edge;
+    if (keep_.get(v) == IndexScratch::kNone) return s;
+    const P3 V = pos(v);
+    for_each_fan_corner(m_.ct, v, [&](uint32_t c) {
+      const uint32_t u = m_.tri[next_corner(c)];
+      if (keep_.get(u) != IndexScratch::kNone && edge_locked(v, u)) s = std::min(s, norm(sub(pos(u), V)));
+    });
+    return std::max(s, p_.target_edge / 16);
+  }
 
   void add_region(uint32_t v, double d) {
     local_.ensure(static_cast<std::size_t>(v) + 1);
@@ -215,36 +234,37 @@ class Remesher {
     if (!dead_.empty()) dead_.push_back(0);
     keep_.ensure(static_cast<std::size_t>(v) + 1);
     chain_.ensure(static_cast<std::size_t>(v) + 1);
-    dist_.push_back(d);
+    size_.push_back(d);
   }
 
-  // Geodesic distance along edges from the locked vertices, within the region.
-  void distances() {
-    dist_.assign(region_.size(), std::numeric_limits<double>::infinity());
+  // The target length field: from each locked vertex's start size, growing by the gradation
+  // per unit of geodesic distance along edges, the smallest over the locked vertices.
+  void sizes() {
+    size_.assign(region_.size(), std::numeric_limits<double>::infinity());
     using Item = std::pair<double, uint32_t>;
     std::priority_queue<Item, std::vector<Item>, std::greater<>> q;
     for (uint32_t i = 0; i < region_.size(); ++i)
-      if (locked_[i]) dist_[i] = 0, q.push({0.0, i});
+      if (locked_[i]) size_[i] = start_size(region_[i]), q.push({size_[i], i});
     if (q.empty()) {
-      std::fill(dist_.begin(), dist_.end(), 0.0);
+      std::fill(size_.begin(), size_.end(), p_.target_edge);
       return;
     }
     std::vector<uint32_t> ring;
     while (!q.empty()) {
       const auto [d, i] = q.top();
       q.pop();
-      if (d > dist_[i]) continue;
+      if (d > size_[i]) continue;
       ring.clear();
       one_ring(m_.ct, m_.tri, region_[i], ring);
       for (uint32_t u : ring) {
         const uint32_t j = idx(u);
         if (j == IndexScratch::kNone) continue;
-        const double nd = d + norm(sub(pos(u), pos(region_[i])));
-        if (nd < dist_[j]) dist_[j] = nd, q.push({nd, j});
+        const double nd = d + p_.gradation * norm(sub(pos(u), pos(region_[i])));
+        if (nd < size_[j]) size_[j] = nd, q.push({nd, j});
       }
     }
-    for (double& d : dist_)
-      if (!std::isfinite(d)) d = 0;
+    for (double& d : size_)
+      if (!std::isfinite(d)) d = p_.target_edge;
   }
 
   // Faces with a region vertex, each once (from its first region vertex in region order).
@@ -262,7 +282,7 @@ class Remesher {
   // locked), and faces with an angle outside [20, 135] degrees. The scan runs in parallel; the
   // few faces with an edge long enough to need the distances are decided after it.
   void classify(const std::vector<uint32_t>& faces, std::vector<uint32_t>& too_long, std::vector<uint32_t>& bad) {
-    const double floor = 2.0 * std::min(p_.max_edge, p_.target_edge);  // below any target
+    const double floor = 2.0 * std::min(p_.max_edge, min_start_);  // below any target
     std::vector<uint32_t> maybe_long;
     bad = gather(
         faces.size(),
@@ -285,11 +305,11 @@ class Remesher {
         &maybe_long);
     for (uint32_t f : maybe_long) {
       const uint32_t t[3] = {m_.tri[3 * f], m_.tri[3 * f + 1], m_.tri[3 * f + 2]};
-      ensure_distances();
+      ensure_sizes();
       for (int k = 0; k < 3; ++k) {
         const uint32_t a = t[k], b = t[(k + 1) % 3];
         if (!in(a) || !in(b)) continue;
-        if (norm(sub(pos(a), pos(b))) > 2.0 * target(0.5 * (dist(a) + dist(b)))) {
+        if (norm(sub(pos(a), pos(b))) > 2.0 * target(a, b)) {
           too_long.push_back(f);
           break;
         }
@@ -333,12 +353,12 @@ class Remesher {
     if (!rtri_.empty()) ref_ = std::make_unique<Scene>(MeshView{rx_, ry_, rz_, rtri_}, SceneBuild::fast_build);
   }
 
-  void ensure_distances() {
-    if (!have_dist_) distances(), have_dist_ = true;
+  void ensure_sizes() {
+    if (!have_size_) sizes(), have_size_ = true;
   }
 
   void split_pass(const std::vector<uint32_t>& faces) {
-    ensure_distances();
+    ensure_sizes();
     struct Cand {
       double len;
       uint32_t b, d;
@@ -352,7 +372,7 @@ class Remesher {
         const EdgeStatus s = m_.ct.edge_status[c];
         if (s != EdgeStatus::manifold && s != EdgeStatus::border) continue;
         const double len = norm(sub(pos(b), pos(d)));
-        if (len > 2.0 * target(0.5 * (dist(b) + dist(d)))) cand.push_back({len, std::min(b, d), std::max(b, d)});
+        if (len > 2.0 * target(b, d)) cand.push_back({len, std::min(b, d), std::max(b, d)});
       }
     std::sort(cand.begin(), cand.end(), [](const Cand& x, const Cand& y) {
       return x.len != y.len ? x.len > y.len : std::tie(x.b, x.d) < std::tie(y.b, y.d);
@@ -370,7 +390,7 @@ class Remesher {
       const EdgeStatus s = m_.ct.edge_status[c];
       if (s != EdgeStatus::manifold && s != EdgeStatus::border) continue;
       const P3 mid = mul(add(pos(e.b), pos(e.d)), 0.5);
-      const double d = 0.5 * (dist(e.b) + dist(e.d));
+      const double d = 0.5 * (size_at(e.b) + size_at(e.d));
       const uint32_t w = split_edge(m_, c, mid[0], mid[1], mid[2]);
       add_region(w, d);
       ++st_.splits;
@@ -440,8 +460,10 @@ class Remesher {
       return false;
     }
     const P3 P = take_place ? pos(u) : pos(w);
-    // The faces that change: u's (not on the edge) with u -> P, and w's (not on the edge) with
-    // w -> P when w moves; their worst angle before, over both fans, and after.
+    // The faces that change: the two on the edge (removed), u's others with u -> P, and w's
+    // others with w -> P when w moves; their worst angle before and after. Faces that stay as
+    // they are do not count: an input sliver beside w that no collapse can mend must not
+    // block the removal of a needle next to it.
     const double tilt_cos = std::cos(p_.collapse_tilt_deg * std::numbers::pi / 180);
     double before = -1, after = -1;
     bool ok = true;
@@ -451,9 +473,13 @@ class Remesher {
       for_each_fan_corner(m_.ct, v, [&](uint32_t c) {
         const uint32_t a = m_.tri[next_corner(c)], b = m_.tri[prev_corner(c)];
         const P3 A = pos(a), B = pos(b);
+        if (a == other || b == other) {  // removed with the edge
+          before = std::max(before, max_cos(V, A, B));
+          return;
+        }
+        if (!moves) return;  // stays as it is
         before = std::max(before, max_cos(V, A, B));
-        if (a == other || b == other) return;  // removed with the edge
-        const P3 Q = moves ? P : V;
+        const P3 Q = P;
         after = std::max(after, max_cos(Q, A, B));
         const P3 n0 = cross(sub(A, V), sub(B, V)), n1 = cross(sub(A, Q), sub(B, Q));
         const double l0 = norm(n0), l1 = norm(n1);
@@ -477,7 +503,7 @@ class Remesher {
         for (uint32_t p : along) set_edge(w, p, true);
         chain_.set(w, 1);
         locked_[idx(w)] = 1;
-        st_.chain_events.push_back({false, {u, w}, {}});
+        st_.chain_events.push_back({LocalRemeshStats::ChainEvent::Kind::took_place, {u, w}, {}});
       } else {
         for (uint32_t p : along)
           if (p != w) set_edge(w, p, true);
@@ -565,7 +591,7 @@ class Remesher {
       set_edge(n, b, true);
       chain_.set(n, 1);
       locked_[idx(n)] = 1;
-      st_.chain_events.push_back({true, {}, {n, a, b, t}});
+      st_.chain_events.push_back({LocalRemeshStats::ChainEvent::Kind::inserted, {}, {n, a, b, t}});
       ++st_.apex_snaps;
       return true;
     }
@@ -580,6 +606,80 @@ class Remesher {
       for (uint32_t v : t) near = near || (in(v) && focus_[idx(v)]);
       if (near && shape_bad(t, true)) try_apex(f);
     }
+  }
+
+  // Slides chain vertex u (not a control point; an input vertex the chain passes through too:
+  // it is in the ROI, so the solve moves it anyway) along one of its two chain edges, toward the neighbour where its
+  // fan's worst angle is largest (sampled at sixteenths of the edge, then refined once), when
+  // that raises it and tilts no face more than collapse_tilt_deg. The chain edge lies on the
+  // surface and on the control segment's image, so the chain stays where it was laid.
+  bool try_slide(uint32_t u) {
+    if (!in(u) || (!dead_.empty() && dead_[idx(u)])) return false;
+    if (keep_.get(u) != IndexScratch::kNone || !on_chain(u)) return false;
+    const std::vector<uint32_t> along = chain_neighbours(u);
+    if (along.size() != 2) return false;  // a node where chains meet stays
+    const P3 U = pos(u);
+    const double tilt_cos = std::cos(p_.collapse_tilt_deg * std::numbers::pi / 180);
+    struct Face {
+      P3 a, b, n;
+    };
+    std::vector<Face> fan;
+    double before = -1;
+    for_each_fan_corner(m_.ct, u, [&](uint32_t c) {
+      const P3 A = pos(m_.tri[next_corner(c)]), B = pos(m_.tri[prev_corner(c)]);
+      fan.push_back({A, B, cross(sub(A, U), sub(B, U))});
+      before = std::max(before, max_cos(U, A, B));
+    });
+    // The fan's worst cosine with u at P; 2 when a face would turn over or tilt too far.
+    auto worst_at = [&](const P3& P) {
+      double w = -1;
+      for (const Face& f : fan) {
+        const P3 n1 = cross(sub(f.a, P), sub(f.b, P));
+        const double l0 = norm(f.n), l1 = norm(n1);
+        if (!(l1 > 0) || !(dot(f.n, n1) > tilt_cos * l0 * l1)) return 2.0;
+        w = std::max(w, max_cos(P, f.a, f.b));
+      }
+      return w;
+    };
+    double best = before;
+    uint32_t best_w = kNoVertex;
+    double best_s = 0;
+    for (uint32_t w : along) {
+      const P3 d = sub(pos(w), U);
+      for (int k = 1; k <= 12; ++k) {
+        const double s = k / 16.0;
+        const double q = worst_at(add(U, mul(d, s)));
+        if (q < best - 1e-12) best = q, best_w = w, best_s = s;
+      }
+    }
+    if (best_w == kNoVertex) return false;
+    {
+      const P3 d = sub(pos(best_w), U);
+      const double s0 = best_s;
+      for (double s : {s0 - 1.0 / 32, s0 + 1.0 / 32}) {
+        if (!(s > 0 && s < 0.8)) continue;
+        const double q = worst_at(add(U, mul(d, s)));
+        if (q < best - 1e-12) best = q, best_s = s;
+      }
+    }
+    const P3 P = add(U, mul(sub(pos(best_w), U), best_s));
+    move_vertex(m_, u, P[0], P[1], P[2]);
+    st_.chain_events.push_back({LocalRemeshStats::ChainEvent::Kind::slid, {u, best_w}, {u, best_w, kNoVertex, best_s}});
+    ++st_.slides;
+    return true;
+  }
+
+  // The chain vertices of the bad faces, in id order.
+  void slide_pass(const std::vector<uint32_t>& bad) {
+    std::vector<uint32_t> cand;
+    for (uint32_t f : bad)
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t v = m_.tri[3 * f + k];
+        if (in(v) && on_chain(v)) cand.push_back(v);
+      }
+    std::sort(cand.begin(), cand.end());
+    cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
+    for (uint32_t v : cand) try_slide(v);
   }
 
   uint32_t valence(uint32_t v) const { return for_each_fan_corner(m_.ct, v, [](uint32_t) {}); }

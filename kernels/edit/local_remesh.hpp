@@ -28,7 +28,10 @@
 namespace lode::kernels {
 
 struct LocalRemeshParams {
-  double target_edge = 0;  ///< target length at the locked vertices (model units; <= 0: no splits)
+  /// Target length at the locked vertices (model units; <= 0: no splits); at a kept vertex
+  /// whose chain edge to another kept vertex is shorter, that edge's length (down to a
+  /// sixteenth of this), so two control points close together get small triangles, not needles.
+  double target_edge = 0;
   double gradation = 0.5;  ///< growth of the target length per unit of distance from them
   double max_edge = std::numeric_limits<double>::infinity();  ///< the target never exceeds this
   int iterations = 3;      ///< rounds of split, flip and relax
@@ -59,25 +62,37 @@ struct LocalRemeshParams {
   uint32_t first_new = std::numeric_limits<uint32_t>::max();
   double collapse_ratio = 0.6;
   double collapse_tilt_deg = 20;
+  /// Slide chain vertices (not in `keep`, on one chain; input vertices the chain passes through
+  /// too: they are in the region, so the solve moves them anyway) along
+  /// their chain edges to where the worst angle of their fan is largest: the chain stays on its
+  /// control segment (a vertex between two chain neighbours on one segment moves on the chain's
+  /// own edges), and the short chain edges beside a control point or a crossing lengthen.
+  bool slide = false;
 };
 
 struct LocalRemeshStats {
   std::size_t splits = 0, flips = 0, moves = 0, rejected_moves = 0, collapses = 0;
   std::size_t apex_snaps = 0;  ///< free vertices moved onto a chain edge next to a cap (see chain_events)
+  std::size_t slides = 0;      ///< chain vertices the edit made moved along their chain (see chain_events)
   /// Vertices the collapses left without faces (compact them away with compact_vertices).
   std::vector<uint32_t> removed;
-  /// What the collapses and apex snaps did to the chains, in the order made, for the caller to
-  /// replay (then drop the removed vertices): `insert` false: the free vertex moved.second took
-  /// chain vertex moved.first's place (and its target); true: a free vertex moved onto a chain
-  /// edge (a, b) at parameter t, which was flipped away: it joins the chain between a and b, its
-  /// target t of the way from a's to b's. A removed chain vertex not handed on left its chain
-  /// (its neighbours along it now share an edge).
+  /// What the collapses, apex snaps and slides did to the chains, in the order made, for the
+  /// caller to replay (then drop the removed vertices):
+  /// - took_place: the free vertex moved.second took chain vertex moved.first's place (and its
+  ///   target);
+  /// - inserted: a free vertex moved onto a chain edge (a, b) at parameter t, which was flipped
+  ///   away: it joins the chain between a and b, its target t of the way from a's to b's;
+  /// - slid: chain vertex v moved t of the way along its chain edge toward its chain neighbour
+  ///   a (b unused): its target moves t of the way toward a's.
+  /// A removed chain vertex not handed on left its chain (its neighbours along it now share an
+  /// edge).
   struct ChainInsert {
     uint32_t v, a, b;
     double t;
   };
   struct ChainEvent {
-    bool insert;
+    enum class Kind : uint8_t { took_place, inserted, slid };
+    Kind kind;
     std::pair<uint32_t, uint32_t> moved;
     ChainInsert inserted;
   };

@@ -126,7 +126,8 @@ struct UpdateReport {
   std::size_t chain_vertices = 0;       ///< vertices on the projective polylines (targets)
   std::size_t face_splits = 0, edge_splits = 0, snapped_to_vertex = 0, walk_fallbacks = 0;
   std::size_t roi_vertices = 0, roi_components = 0;
-  std::size_t remesh_splits = 0, remesh_flips = 0, remesh_moves = 0, remesh_collapses = 0, remesh_apex_snaps = 0;  ///< the ROI's local remesh
+  std::size_t remesh_splits = 0, remesh_flips = 0, remesh_moves = 0, remesh_collapses = 0, remesh_apex_snaps = 0,
+              remesh_slides = 0;  ///< the ROI's local remesh
   double roi_min_angle_before_deg = 0, roi_min_angle_after_deg = 0;   ///< smallest angle around the ROI
   /// The faces the update replaced or moved, as they were (before) and the faces it created or
   /// moved, as they are (after).
@@ -136,6 +137,21 @@ struct UpdateReport {
   /// every angle >= 20 degrees to below 20, and from >= 5 to below 5 (moved faces that were
   /// already below are the input's own).
   AngleHistogram quality_created;
+  /// Of the created faces under 20 (under 5) degrees, those "where the input already had such
+  /// faces": an input vertex of the face had, in the input, a face whose smallest angle was no
+  /// larger than this one's (the update made nothing worse there than what was there).
+  std::size_t created_below_20_inherited = 0, created_below_5_inherited = 0;
+  /// The issue's quality line: the share of the created faces with every angle >= 20 degrees,
+  /// the inherited ones aside; and the created faces under 5 degrees that are not inherited.
+  [[nodiscard]] double created_share_at_least_20_except_inherited() const {
+    const std::size_t low = quality_created.histogram[0] + quality_created.histogram[1] + quality_created.histogram[2];
+    return quality_created.faces
+               ? 1.0 - static_cast<double>(low - created_below_20_inherited) / static_cast<double>(quality_created.faces)
+               : 1.0;
+  }
+  [[nodiscard]] std::size_t created_below_5_not_inherited() const {
+    return quality_created.histogram[0] - created_below_5_inherited;
+  }
   std::size_t moved_faces_made_below_20 = 0, moved_faces_made_below_5 = 0;
   double deform_assemble_s = 0, deform_factor_s = 0, deform_solve_s = 0;  ///< inside the deform stage (factor/solve summed over components)
   std::size_t deform_solver_bytes = 0;  ///< the ROI solver's systems and factors (kernels::DeformStats::solver_bytes)
@@ -157,6 +173,7 @@ struct UpdateReport {
   std::size_t vertices_relaxed = 0;          ///< vertex moves made by the local repair
   std::size_t edges_flipped = 0;             ///< edges the local repair flipped
   std::size_t self_intersecting_pairs = 0;   ///< pairs involving ROI faces, in the output
+  std::size_t degenerate_faces = 0;          ///< ROI faces with exactly collinear corners, in the output
   bool output_valid = false;
   /// Simplification after the update (update() with simplify_ratio < 1).
   bool simplified = false;
