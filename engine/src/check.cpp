@@ -189,6 +189,8 @@ CheckReport check(const Mesh& mesh, const CheckParams& params) {
     SelfIntersectionOptions so;
     so.skip_face = unpaired;
     so.cancel = params.control.cancel;  // a long search stops when asked, not at its end
+    const kernels::Checkpoint searched = clock.checkpoint("self_intersections", 1.0);
+    so.checkpoint = &searched;
     const auto pairs = self_intersections(mv, so);
     // The repeats of a face meet what it meets and each other: counted, not enumerated (the
     // list gets a sample of them).

@@ -129,12 +129,14 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
   const Orientation iorient = orient_consistently(in, ict, ivc);
   rep.volume_before = iorient.volume;
   rep.timings_s.emplace_back("input.topology", since(t_in)), t_in = Clock::now();
+  clock.within("input", 0.03);
   // The input's closest-point index: the sign test below (for a valid input), the remesh and
   // the report all use it, so it is built once.
   // Embree's Morton builder: 0.10 s instead of 0.20-0.21 s for the SAH tree at 1M faces, for
   // projections ~0.02 s slower in all (measured interleaved); every build answers the same.
   const Scene target(in, SceneBuild::fast_build);
   rep.timings_s.emplace_back("input.scene", since(t_in)), t_in = Clock::now();
+  clock.within("input", 0.05);
 
   // 1. Signed distance band and its zero level. Quads of side h split into two triangles have
   // edges h and sqrt(2) h: h = l_rec / 1.1 makes their mean about l_rec.
@@ -154,8 +156,21 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     valid_closed = n[0] != 0 || n[1] != 0 || n[2] != 0;
   }
   rep.timings_s.emplace_back("input.validity", since(t_in)), t_in = Clock::now();
-  if (valid_closed) valid_closed = self_intersections(in, {.max_pairs = 1, .vertex_corners = &ivc}).empty();
+  clock.within("input", 0.06);
+  // Every long step of the pipeline stops within one block of its work when cancelled (the
+  // checkpoints without progress: their steps repeat, or are too short to draw).
+  auto stop_only_in = [&clock](const char* stage) {
+    kernels::Checkpoint cp = clock.checkpoint(stage, 0);
+    cp.progress = nullptr;
+    return cp;
+  };
+  const kernels::Checkpoint stop_input = stop_only_in("input"), stop_remesh = stop_only_in("remesh"),
+                            stop_report = stop_only_in("report");
+  if (valid_closed)
+    valid_closed =
+        self_intersections(in, {.max_pairs = 1, .vertex_corners = &ivc, .checkpoint = &stop_input}).empty();
   rep.timings_s.emplace_back("input.self_intersections", since(t_in)), t_in = Clock::now();
+  clock.within("input", 0.08);
   PseudoNormals normals;
   if (valid_closed) {
     normals = build_pseudo_normals(in, ict, ivc);
@@ -173,7 +188,8 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
   // sqrt(3) voxels of it, so exact, and the voxels beyond one voxel still share their signs in
   // each leaf (see level_set_surface). 2 and 3 gave the same surface with more voxels to fill
   // (2: the same bytes on the 1M lens and on Babbitt, 0.09 s more at 1M).
-  FieldSurface fs = level_set_surface(in, origin, rep.voxel, 1.75, valid_closed ? &normals : nullptr);
+  const kernels::Checkpoint level_set_checkpoint = clock.checkpoint("level_set", 0.4);
+  FieldSurface fs = level_set_surface(in, origin, rep.voxel, 1.75, valid_closed ? &normals : nullptr, &level_set_checkpoint);
   rep.active_voxels = fs.active_voxels;
   rep.inside_voxels = fs.inside_voxels;
   rep.winding_evaluations = fs.winding_evaluations;
@@ -488,6 +504,7 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     std::vector<uint32_t> valence(m.num_vertices(), 0);
     for (uint32_t v : m.tri) ++valence[v];
     for (int it = 0; it < p.relax_iterations; ++it) {
+      clock.within("remesh", 0.6 + 0.2 * it / std::max(1, p.relax_iterations));
       t0 = Clock::now();
       // Flips toward valence 6 between nearly coplanar faces (never across a crease).
       // Whether the edge of corner c should flip, with the valences and topology as they are.
@@ -567,6 +584,7 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
           },
           [](double a, double b) { return std::max(a, b); });
       QueryOptions reach;
+      reach.checkpoint = &stop_remesh;
       reach.max_distance = (step + max_move) * (1 + 1e-9) + 1e-12 * diag;
       reach.coherent = true;  // the free vertices in id order: the level set's leaf by leaf order
       // Most smoothed positions lie within a fraction of a voxel of the input: searched that
@@ -672,7 +690,8 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     // sides the projection pulls together), the level set's positions come back around the
     // faces involved, widening until nothing intersects; the level set itself had no crossings.
     for (int round = 0; round < 6; ++round) {
-      const auto pairs = self_intersections(view(m), {.vertex_corners = &ovc});
+      clock.within("remesh", 0.8);
+      const auto pairs = self_intersections(view(m), {.vertex_corners = &ovc, .checkpoint = &stop_remesh});
       if (pairs.empty()) {
         found_self_intersection_free = true;
         break;
@@ -744,11 +763,15 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     // 0.15-0.18 s for the SAH tree; the queries took no longer, measured interleaved).
     const Scene out_scene(view(m), SceneBuild::fast_build);
     rep.timings_s.emplace_back("report.scene", since(t_rep)), t_rep = Clock::now();
+    clock.within("report", 0.85);
+    QueryOptions stop_between;
+    stop_between.checkpoint = &stop_report;
     HugeDoubles x, y, z;
     samples(input, x, y, z);
     // Distances only (no point to classify): a double per sample.
     HugeDoubles a(x.size());
-    closest_distances_reach_first(out_scene, view(m), x, y, z, a, 0.1 * p.edge);
+    closest_distances_reach_first(out_scene, view(m), x, y, z, a, 0.1 * p.edge, stop_between);
+    clock.within("report", 0.9);
     // Distance of each sample to the nearest feature line, to report the error away from them.
     auto far_from_features = [&](const HugeDoubles& qx, const HugeDoubles& qy, const HugeDoubles& qz) {
       std::vector<uint8_t> far(qx.size(), 1);
@@ -792,6 +815,7 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
       for (std::size_t k = 0; k < searched.size(); ++k) sx[k] = x[searched[k]], sy[k] = y[searched[k]], sz[k] = z[searched[k]];
       QueryOptions in_mesh_order;
       in_mesh_order.coherent = true;
+      in_mesh_order.checkpoint = &stop_report;
       closest_distances_reach_first(target, in, sx, sy, sz, sd, 0.1 * p.edge, in_mesh_order);
       for (std::size_t k = 0; k < searched.size(); ++k) b[searched[k]] = sd[k];
     }
@@ -802,6 +826,7 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
       sum += b[i];
     }
     rep.timings_s.emplace_back("report.distances", since(t_rep)), t_rep = Clock::now();
+    clock.within("report", 0.95);
     rep.hausdorff = std::max(rep.hausdorff_input_to_output, rep.hausdorff_output_to_input);
     rep.mean_distance = sum / static_cast<double>(a.size() + b.size());
     // Minimum angle and edge statistics over fixed blocks combined in order: the same bits
@@ -849,7 +874,7 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
                    non_manifold_vertices(m.tri, ovc).empty();
     const Orientation oo = orient_consistently(view(m), oct, ovc);
     rep.volume_after = oo.volume;
-    rep.self_intersecting_pairs = found_self_intersection_free ? 0 : self_intersections(view(m), {.vertex_corners = &ovc}).size();
+    rep.self_intersecting_pairs = found_self_intersection_free ? 0 : self_intersections(view(m), {.vertex_corners = &ovc, .checkpoint = &stop_report}).size();
     rep.timings_s.emplace_back("report.topology", since(t_rep)), t_rep = Clock::now();
     // Angle histogram, needles and the edge-length spread away from features. Serial, in face
     // order (the same counts whatever the thread count); a cosine per corner, one acos per face.

@@ -174,7 +174,8 @@ RepairResult repair(const Mesh& input, const RepairParams& p) {
   // 1. Weld.
   const double tol = p.merge_tolerance < 0 ? 1e-7 * diag : p.merge_tolerance;
   {
-    const Weld w = weld_vertices(m.x, m.y, m.z, tol);
+    const kernels::Checkpoint welding = clock.checkpoint("weld", 0.1);
+    const Weld w = weld_vertices(m.x, m.y, m.z, tol, &welding);
     rep.vertices_welded = w.merged;
     rep.faces_with_repeated_vertex_removed = remap_and_drop_repeats(m, w.representative);
   }
@@ -300,7 +301,11 @@ RepairResult repair(const Mesh& input, const RepairParams& p) {
 
   // 7. Self-intersections: relax around them, then re-mesh what relaxation could not undo.
   if (p.resolve_self_intersections) {
-    auto pairs = self_intersections(view(m));
+    // Cancelled within one block of a search (each search from 0 to 1 again: no progress).
+    kernels::Checkpoint stop = clock.checkpoint("self_intersections", 0.8);
+    stop.progress = nullptr;
+    const SelfIntersectionOptions so{.checkpoint = &stop};
+    auto pairs = self_intersections(view(m), so);
     rep.self_intersections_found = pairs.size();
     std::vector<uint8_t> relaxed_mark(m.num_vertices(), 0);
     for (int round = 0; round < p.relax_rounds && !pairs.empty(); ++round) {
@@ -319,8 +324,8 @@ RepairResult repair(const Mesh& input, const RepairParams& p) {
       }
       relax_vertices(m.x, m.y, m.z, m.tri, ct, free, 0.5, 3);
       for (uint32_t v : free) relaxed_mark[v] = 1;
-      pairs = self_intersections_of(view(m), faces_around(m, ct, kr.vertices));
-      if (!pairs.empty()) pairs = self_intersections(view(m));
+      pairs = self_intersections_of(view(m), faces_around(m, ct, kr.vertices), so);
+      if (!pairs.empty()) pairs = self_intersections(view(m), so);
     }
     for (uint8_t r : relaxed_mark) rep.vertices_relaxed += r;
     if (!pairs.empty()) {
@@ -331,7 +336,7 @@ RepairResult repair(const Mesh& input, const RepairParams& p) {
       drop_faces(m, faces);
       const auto [filled, added, left] = fill_holes(m, std::max<std::size_t>(p.max_hole_edges, 4 * faces.size()));
       (void)filled, (void)added, (void)left;
-      pairs = self_intersections(view(m));
+      pairs = self_intersections(view(m), so);
     }
     rep.self_intersections_left = pairs.size();
     rep.self_intersections_fixed = rep.self_intersections_found > rep.self_intersections_left
@@ -361,7 +366,9 @@ RepairResult repair(const Mesh& input, const RepairParams& p) {
   rep.output_faces = m.num_faces();
   clock.stage("compact", 0.85);
 
-  rep.final_check = check(m);
+  CheckParams final_check;
+  final_check.control.cancel = p.control.cancel;  // its own stages' fractions are not repair's
+  rep.final_check = check(m, final_check);
   const CheckReport& c = rep.final_check;
   auto left = [&](std::size_t n, const std::string& what) {
     if (n) rep.not_repaired.push_back(std::to_string(n) + " " + what);

@@ -131,6 +131,8 @@ SimplifyResult simplify(const Mesh& input, const SimplifyParams& params) {
   qp.feature_angle_deg = std::min(params.feature_angle_deg, 180.0);
   qp.check_self_intersections = params.check_self_intersections;
   qp.cancel = params.control.cancel;
+  const kernels::Checkpoint collapsing = clock.checkpoint("collapse", 0.95);
+  qp.checkpoint = &collapsing;
   const QemTopology topology{&ct, &vc, &ct};  // ct is not used after
   QemResult q = simplify_qem(view(*mesh), locked, qp, &topology);
   if (q.stats.cancelled) throw Cancelled("simplify: cancelled during the collapses");

@@ -23,7 +23,8 @@ void unite(std::vector<uint32_t>& p, uint32_t a, uint32_t b) {
 
 }  // namespace
 
-Weld weld_vertices(std::span<const double> x, std::span<const double> y, std::span<const double> z, double tolerance) {
+Weld weld_vertices(std::span<const double> x, std::span<const double> y, std::span<const double> z, double tolerance,
+                   const Checkpoint* checkpoint) {
   const std::size_t n = x.size();
   Weld w;
   std::vector<uint32_t> parent(n);
@@ -59,7 +60,10 @@ Weld weld_vertices(std::span<const double> x, std::span<const double> y, std::sp
       return std::make_pair(std::lower_bound(keys.begin(), keys.end(), lo, cmp),
                             std::upper_bound(keys.begin(), keys.end(), hi, cmp));
     };
-    for (const Key& a : keys) {
+    WorkMeter meter(checkpoint, n, "vertex weld");
+    for (std::size_t at = 0; at < n; ++at) {
+      if (at % 4096 == 0) meter.add(std::min<std::size_t>(4096, n - at));
+      const Key& a = keys[at];
       for (int64_t di = -1; di <= 1; ++di)
         for (int64_t dj = -1; dj <= 1; ++dj)
           for (int64_t dk = -1; dk <= 1; ++dk) {

@@ -8,6 +8,8 @@
 #include <span>
 #include <vector>
 
+#include "kernels/core/checkpoint.hpp"
+
 namespace lode::kernels {
 
 struct Weld {
@@ -15,7 +17,9 @@ struct Weld {
   std::size_t merged = 0;                ///< vertices merged into another
 };
 
-/// tolerance <= 0: only bit-identical positions merge.
-Weld weld_vertices(std::span<const double> x, std::span<const double> y, std::span<const double> z, double tolerance);
+/// tolerance <= 0: only bit-identical positions merge. `checkpoint`: polled every 4096 vertices
+/// of the neighbour search (27 binary searches each: ~1 s at 1M vertices), told its progress.
+Weld weld_vertices(std::span<const double> x, std::span<const double> y, std::span<const double> z, double tolerance,
+                   const Checkpoint* checkpoint = nullptr);
 
 }  // namespace lode::kernels

@@ -187,7 +187,7 @@ bool inside_of(const MeshView& m, const PseudoNormals& pn, uint32_t f, const P3&
 }  // namespace
 
 DistanceBand band_distance(const MeshView& m, const std::array<double, 3>& o, double voxel, double half_width,
-                           const PseudoNormals* normals) {
+                           const PseudoNormals* normals, const Checkpoint* checkpoint) {
   assert(voxel > 0 && half_width >= 1);  // level_set_surface asks for 1.75 at least
   DistanceBand band;
   const std::size_t nf = m.num_faces();
@@ -198,6 +198,7 @@ DistanceBand band_distance(const MeshView& m, const std::array<double, 3>& o, do
   // microseconds each on this VM).
   std::vector<std::size_t, HugePageAllocator<std::size_t>> count(nf + 1, 0);
   parallel_blocks(nf, 16384, [&](std::size_t lo, std::size_t hi) {
+    if (checkpoint) checkpoint->poll("distance band");
     for (std::size_t f = lo; f < hi; ++f) {
       const IndexFace F = index_face(m, static_cast<uint32_t>(f), o, inv, hw);
       if (!F.ok) continue;
@@ -209,6 +210,7 @@ DistanceBand band_distance(const MeshView& m, const std::array<double, 3>& o, do
   for (std::size_t f = 0; f < nf; ++f) count[f + 1] += count[f];
   std::vector<Pair, HugePageNoInitAllocator<Pair>> pairs(count[nf]);  // every entry written below
   parallel_blocks(nf, 16384, [&](std::size_t lo, std::size_t hi) {
+    if (checkpoint) checkpoint->poll("distance band");
     for (std::size_t f = lo; f < hi; ++f) {
       if (count[f + 1] == count[f]) continue;
       const IndexFace F = index_face(m, static_cast<uint32_t>(f), o, inv, hw);
@@ -249,7 +251,9 @@ DistanceBand band_distance(const MeshView& m, const std::array<double, 3>& o, do
   std::vector<std::size_t> active(nleaves, 0), inside(nleaves, 0), evaluations(nleaves, 0);
 
   // 2. Per leaf: the least distance of each voxel over the leaf's faces, then its sign.
+  WorkMeter meter(checkpoint, nleaves, "distance band");
   parallel_blocks(nleaves, 1, [&](std::size_t l0, std::size_t l1) {
+    meter.add(l1 - l0);
     std::array<double, kBandLeafVoxels> best;
     std::array<uint32_t, kBandLeafVoxels> best_face;
     for (std::size_t l = l0; l < l1; ++l) {

@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "kernels/core/checkpoint.hpp"
 #include "kernels/core/huge_page_allocator.hpp"
 #include "kernels/core/mesh_view.hpp"
 #include "kernels/spatial/signed_distance.hpp"
@@ -47,8 +48,9 @@ struct DistanceBand {
 /// Voxel centres at index coordinates (i, j, k) sit at origin + voxel * (i, j, k) (world). The band
 /// holds the voxels closer than `half_width` voxels to some face. `normals`: null for an unsigned
 /// band, else pseudo-normals of `mesh` (build_pseudo_normals). Preconditions: voxel > 0,
-/// half_width >= 1, the mesh within 2^23 voxels of the origin, face ids in range.
+/// half_width >= 1, the mesh within 2^23 voxels of the origin, face ids in range. `checkpoint`:
+/// polled per block of faces and per leaf, told the fraction of the leaves done.
 DistanceBand band_distance(const MeshView& mesh, const std::array<double, 3>& origin, double voxel, double half_width,
-                           const PseudoNormals* normals = nullptr);
+                           const PseudoNormals* normals = nullptr, const Checkpoint* checkpoint = nullptr);
 
 }  // namespace lode::kernels

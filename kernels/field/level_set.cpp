@@ -241,7 +241,7 @@ void sign_by_winding(openvdb::FloatGrid& grid, const MeshView& m, const std::arr
 }  // namespace
 
 FieldSurface level_set_surface(const MeshView& m, const std::array<double, 3>& o, double voxel, double half_width,
-                               const PseudoNormals* normals) {
+                               const PseudoNormals* normals, const Checkpoint* checkpoint) {
   init_openvdb();
   FieldSurface out;
   const auto t0 = Clock::now();
@@ -253,7 +253,7 @@ FieldSurface level_set_surface(const MeshView& m, const std::array<double, 3>& o
   auto xform = openvdb::math::Transform::createLinearTransform(voxel);
   // The band's exact distances (and, for a valid closed surface, signs), leaf by leaf, become
   // the grid's leaves; voxels outside the band stay inactive at the background.
-  const DistanceBand band = band_distance(m, o, voxel, half_width, normals);
+  const DistanceBand band = band_distance(m, o, voxel, half_width, normals, checkpoint);
   using Leaf = openvdb::FloatTree::LeafNodeType;
   static_assert(Leaf::SIZE == kBandLeafVoxels && Leaf::DIM == kBandLeafDim);
   const auto background = static_cast<float>(voxel * half_width);

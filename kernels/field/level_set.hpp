@@ -21,6 +21,7 @@
 #include <span>
 #include <vector>
 
+#include "kernels/core/checkpoint.hpp"
 #include "kernels/core/mesh_view.hpp"
 #include "kernels/spatial/signed_distance.hpp"
 
@@ -42,8 +43,9 @@ struct FieldSurface {
 /// pseudo-normals where it is a closed, manifold, consistently oriented mesh free of
 /// self-intersections (exact sign at no extra query); null: generalized winding numbers, right
 /// for any triangle soup.
+/// `checkpoint`: polled by the distance band (the bulk of the time), told its progress.
 FieldSurface level_set_surface(const MeshView& mesh, const std::array<double, 3>& origin, double voxel, double half_width = 3,
-                               const PseudoNormals* normals = nullptr);
+                               const PseudoNormals* normals = nullptr, const Checkpoint* checkpoint = nullptr);
 
 /// Zero level of `field` (local coordinates relative to `origin`; negative inside), evaluated in
 /// a band of `half_width` voxels grown from `seeds` (local coordinates) until it encloses the zero

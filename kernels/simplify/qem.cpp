@@ -298,6 +298,7 @@ class Simplifier {
       no_target_ = true;
     }
     stats_.target_faces = no_target_ ? 0 : target_;
+    poll();  // the setup's first passes are copies and first-touch allocations: ~0.2 s each at 1M
 
     VertexCorners own_vc;
     CornerTable own_ct;
@@ -318,6 +319,7 @@ class Simplifier {
       vcorner_ = std::move(own_ct.vcorner);
     }
     const auto& status = ct.edge_status;
+    poll();
 
     vflag_.assign(nv_, 0);
     blocked_.assign(nv_, 0);
@@ -328,6 +330,7 @@ class Simplifier {
     touch_.assign(nv_, 0);
     apex_.assign(nv_, 0);
     stale_.assign(nv_, 0);
+    poll();
     cert_.assign(nv_, 0);
     skip_.assign(nv_, {kNone, kNone, kNone});
     ecost_.assign(tri_.size(), kInfF);
@@ -337,8 +340,10 @@ class Simplifier {
     alive_faces_ = nf_;
 
     // Unit normal and area of every face.
+    poll();
     std::vector<std::array<double, 4>, HugePageNoInitAllocator<std::array<double, 4>>> plane(nf_);  // written whole next
     parallel_blocks(nf_, kGrain, [&](std::size_t lo, std::size_t hi) {
+      poll();
       for (std::size_t f = lo; f < hi; ++f) {
         const Vec3d A = pos(tri_[3 * f]), B = pos(tri_[3 * f + 1]), C = pos(tri_[3 * f + 2]);
         const Vec3d n = cross(B - A, C - A);
@@ -352,6 +357,7 @@ class Simplifier {
       return s == EdgeStatus::non_manifold || s == EdgeStatus::flipped || s == EdgeStatus::degenerate;
     };
     parallel_blocks(nv_, kGrain, [&](std::size_t lo, std::size_t hi) {
+      poll();
       for (std::size_t vi = lo; vi < hi; ++vi) {
         const auto v = static_cast<uint32_t>(vi);
         parent_[v] = v;
@@ -415,7 +421,9 @@ class Simplifier {
     if (params_.check_self_intersections && params_.one_sheet_proof) find_sheets(m, vc);
 
     // Edge costs, one per undirected edge, stored at both of its corners.
+    poll();
     parallel_blocks(tri_.size(), kGrain, [&](std::size_t lo, std::size_t hi) {
+      poll();
       for (std::size_t ei = lo; ei < hi; ++ei) {
         const auto e = static_cast<uint32_t>(ei);
         const uint32_t o = opp_[e];
@@ -423,10 +431,16 @@ class Simplifier {
         store_edge_cost(e);
       }
     });
+    poll();
     parallel_blocks(nv_, kGrain, [&](std::size_t lo, std::size_t hi) {
+      poll();
       for (std::size_t v = lo; v < hi; ++v) compute_candidate(static_cast<uint32_t>(v));
     });
     stats_.seconds_setup = seconds_since(t0);
+  }
+
+  void poll() const {
+    if (params_.checkpoint) params_.checkpoint->poll("quadric simplification");
   }
 
   ~Simplifier() {
@@ -469,6 +483,7 @@ class Simplifier {
     for (const auto& [f, g] : self_intersections(m, so)) dirty[comp.face_component[f]] = dirty[comp.face_component[g]] = 1;
     fkey_.resize(nf_);
     parallel_blocks(nf_, kGrain, [&](std::size_t lo, std::size_t hi) {
+      poll();
       for (std::size_t f = lo; f < hi; ++f) {
         const uint32_t c = comp.face_component[f];
         const uint32_t sheet = dirty[c] || c >= kNoSheet ? kNoSheet : c;
@@ -678,6 +693,7 @@ class Simplifier {
       // The extent is taken once: faces that move out later are clamped into the border cells.
       box.resize(nf_);
       parallel_blocks(nf_, kGrain, [&](std::size_t lo, std::size_t hi) {
+        poll();
         for (std::size_t f = lo; f < hi; ++f)
           if (!fdead_[f]) box[f] = face_box(static_cast<uint32_t>(f));
       });
@@ -718,11 +734,13 @@ class Simplifier {
     gcell_.resize(cells);
     gneed_.resize(cells);
     parallel_blocks(cells, 65536, [&](std::size_t lo, std::size_t hi) {
+      poll();
       std::fill(gcell_.begin() + static_cast<std::ptrdiff_t>(lo), gcell_.begin() + static_cast<std::ptrdiff_t>(hi), kEmptyCell);
       std::fill(gneed_.begin() + static_cast<std::ptrdiff_t>(lo), gneed_.begin() + static_cast<std::ptrdiff_t>(hi), uint8_t{0});
     });
     ghome_.resize(nf_);
     parallel_blocks(live_.size(), kGrain, [&](std::size_t lo, std::size_t hi) {
+      poll();
       for (std::size_t i = lo; i < hi; ++i) {
         const uint32_t f = live_[i];
         ghome_[f] = stamp_face(box[f], fkey_[f]);
@@ -756,6 +774,7 @@ class Simplifier {
     const std::size_t nlive = live_.size(), cells = gstart_.size() - 1;
     const auto pending = [&](auto&& f) {
       parallel_blocks(jobs.size(), 256, [&](std::size_t lo, std::size_t hi) {
+        poll();
         for (std::size_t q = lo; q < hi; ++q) {
           const auto i = static_cast<uint32_t>(q);
           const Job& j = jobs[i];
@@ -774,6 +793,7 @@ class Simplifier {
       pending([&](uint32_t, uint32_t m) { mhome_[m] = stamp_face(mf_[m].box, (fkey_[mf_[m].id] & ~63u) | mf_[m].facing); });
       std::atomic<bool> unproved{false};
       parallel_blocks(jobs.size(), 256, [&](std::size_t lo, std::size_t hi) {
+        poll();
         for (std::size_t q = lo; q < hi; ++q) {
           Job& j = jobs[q];
           j.proved = j.verdict == Verdict::ok && one_sheet(j);
@@ -836,6 +856,7 @@ class Simplifier {
     }
     if (any_needed) {
       parallel_blocks(with_entries.size(), kGrain, [&](std::size_t lo, std::size_t hi) {
+        poll();
         for (std::size_t i = lo; i < hi; ++i) count(box[with_entries[i]]);
       });
       pending([&](uint32_t, uint32_t m) {
@@ -847,6 +868,7 @@ class Simplifier {
     std::copy(gstart_.begin(), gstart_.end() - 1, gcursor_.begin());
     if (any_needed)
       parallel_blocks(with_entries.size(), kGrain, [&](std::size_t lo, std::size_t hi) {
+        poll();
         for (std::size_t i = lo; i < hi; ++i) put(box[with_entries[i]], with_entries[i]);
       });
     // The order inside a cell varies with scheduling; every use of a cell is order-free.
@@ -1488,6 +1510,9 @@ class Simplifier {
         stats_.cancelled = true;
         break;
       }
+      poll();
+      if (params_.checkpoint && !no_target_ && nf_ > target_)
+        params_.checkpoint->report(static_cast<double>(nf_ - std::min(nf_, alive_faces_)) / static_cast<double>(nf_ - target_));
 
       // Rank the candidates by (cost, vertex id).
       auto t = Clock::now();
@@ -1582,6 +1607,7 @@ class Simplifier {
       }
       const auto for_jobs = [&](std::size_t grain, auto&& f) {
         parallel_blocks(jobs.size(), grain, [&](std::size_t lo, std::size_t hi) {
+          poll();
           for (std::size_t k = lo; k < hi; ++k) f(static_cast<uint32_t>(k));
         });
       };
@@ -1669,6 +1695,7 @@ class Simplifier {
       // replaced counted the survivors next to each neighbour to spare some of them and
       // claimed the shared ones: measured the same, with more code).
       parallel_blocks(nv_, kGrain, [&](std::size_t lo, std::size_t hi) {
+        poll();
         for (std::size_t v = lo; v < hi; ++v)
           if (stale_[v] == round) {
             clear_skips(static_cast<uint32_t>(v));
@@ -1724,10 +1751,12 @@ class Simplifier {
     if (orig_.empty()) {
       orig_.resize(nv_);
       parallel_blocks(nv_, kGrain, [&](std::size_t lo, std::size_t hi) {
+        poll();
         for (std::size_t v = lo; v < hi; ++v) orig_[v] = vmap[root(static_cast<uint32_t>(v))];
       });
     } else {
       parallel_blocks(orig_.size(), kGrain, [&](std::size_t lo, std::size_t hi) {
+        poll();
         for (std::size_t v = lo; v < hi; ++v)
           if (orig_[v] != kNone) orig_[v] = vmap[root(orig_[v])];
       });
@@ -1776,12 +1805,14 @@ class Simplifier {
     arrays.wait();
     parent_.resize(nv);
     parallel_blocks(nv, kGrain, [&](std::size_t lo, std::size_t hi) {
+      poll();
       for (std::size_t v = lo; v < hi; ++v) parent_[v] = static_cast<uint32_t>(v);
     });
     fdead_.assign(nf, 0);
     if (!live_.empty()) {
       live_.resize(nf);
       parallel_blocks(nf, kGrain, [&](std::size_t lo, std::size_t hi) {
+        poll();
         for (std::size_t f = lo; f < hi; ++f) live_[f] = static_cast<uint32_t>(f);
       });
     }
@@ -1817,6 +1848,7 @@ class Simplifier {
     const std::size_t nin = orig_.empty() ? nv_ : orig_.size();
     out.vertex_map.resize(nin);
     parallel_blocks(nin, kGrain, [&](std::size_t lo, std::size_t hi) {
+      poll();
       for (std::size_t v = lo; v < hi; ++v) {
         const uint32_t x = orig_.empty() ? static_cast<uint32_t>(v) : orig_[v];
         out.vertex_map[v] = x == kNone ? kNone : newid[root(x)];

@@ -81,6 +81,7 @@
 #include <span>
 #include <vector>
 
+#include "kernels/core/checkpoint.hpp"
 #include "kernels/core/mesh_view.hpp"
 #include "kernels/topology/corner_table.hpp"
 
@@ -114,6 +115,9 @@ struct QemParams {
   std::size_t max_rounds = 10000;
   /// When set and raised, the kernel stops at the next round and reports cancelled = true.
   const std::atomic<bool>* cancel = nullptr;
+  /// Polled between the setup's passes and at each round (its stop throws), told the share of
+  /// the faces to remove that are gone (with a face target; else nothing).
+  const Checkpoint* checkpoint = nullptr;
 };
 
 struct QemStats {

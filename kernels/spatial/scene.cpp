@@ -525,7 +525,9 @@ void nearest_faces(const Scene::Impl& s, const MeshView& mesh, std::span<const d
       !options.coherent && x.size() >= kMortonBatch && x.size() <= std::numeric_limits<uint32_t>::max()
           ? morton_order(x, y, z)
           : std::vector<uint32_t>{};
+  WorkMeter meter(options.checkpoint, x.size(), "closest points");
   parallel_blocks(x.size(), 64, [&](std::size_t lo, std::size_t hi) {
+    meter.add(hi - lo);
     RTCPointQueryContext context;
     for (std::size_t j = lo; j < hi; ++j) {
       const std::size_t i = order.empty() ? j : order[j];
@@ -596,7 +598,9 @@ void Scene::ray_hits(const MeshView& mesh, std::span<const double> x, std::span<
   const Impl& s = *impl_;
   const double dn = std::sqrt(direction[0] * direction[0] + direction[1] * direction[1] + direction[2] * direction[2]);
   const std::array<double, 3> dir = {direction[0] / dn, direction[1] / dn, direction[2] / dn};
+  WorkMeter meter(options.checkpoint, x.size(), "ray hits");
   parallel_blocks(x.size(), 64, [&](std::size_t lo, std::size_t hi) {
+    meter.add(hi - lo);
     RayContext rc;
     rc.mesh = &mesh;
     for (std::size_t i = lo; i < hi; ++i) {

@@ -20,6 +20,7 @@
 #include <utility>
 #include <vector>
 
+#include "kernels/core/checkpoint.hpp"
 #include "kernels/core/index_scratch.hpp"
 #include "kernels/core/mesh_view.hpp"
 
@@ -54,6 +55,8 @@ struct QueryOptions {
   /// The queries are already in a spatially coherent order (a mesh's vertices or faces, say):
   /// closest-point batches then skip their Morton sort. Answers are the same either way.
   bool coherent = false;
+  /// Polled every 64 queries (its stop throws) and told the fraction of the queries answered.
+  const Checkpoint* checkpoint = nullptr;
 };
 
 enum class RaySense : uint8_t { both = 0, forward = 1, backward = 2 };

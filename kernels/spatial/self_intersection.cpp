@@ -201,9 +201,11 @@ std::vector<std::pair<uint32_t, uint32_t>> self_intersections(const MeshView& me
       }
   });
   std::vector<std::vector<std::pair<uint32_t, uint32_t>>> found(nblocks);
+  WorkMeter meter(options.checkpoint, nblocks, "self-intersection search");
   parallel_blocks(nblocks, 1, [&](std::size_t b0, std::size_t b1) {
     for (std::size_t b = b0; b < b1; ++b) {
       if (options.cancel && options.cancel->load(std::memory_order_relaxed)) return;
+      meter.add(1);
       auto& out = found[b];
       for (std::size_t l = b * kBlock; l < std::min(n, (b + 1) * kBlock) && out.size() < options.max_pairs; ++l) {
         const std::size_t p0 = l * FaceBoxTree::kLeafFaces, p1 = tree.leaf_end(l);
@@ -251,8 +253,10 @@ std::vector<std::pair<uint32_t, uint32_t>> self_intersections_of(const MeshView&
   const PairTest test{mesh, options.skip_face};
   const std::size_t nblocks = (faces.size() + kBlock - 1) / kBlock;
   std::vector<std::vector<std::pair<uint32_t, uint32_t>>> found(nblocks);
+  WorkMeter meter(options.checkpoint, nblocks, "self-intersection search");
   parallel_blocks(nblocks, 1, [&](std::size_t b0, std::size_t b1) {
     for (std::size_t b = b0; b < b1; ++b) {
+      meter.add(1);
       auto& out = found[b];
       for (std::size_t i = b * kBlock; i < std::min(faces.size(), (b + 1) * kBlock) && out.size() < options.max_pairs; ++i) {
         const uint32_t f = faces[i];

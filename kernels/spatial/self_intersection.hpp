@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "kernels/core/checkpoint.hpp"
 #include "kernels/core/mesh_view.hpp"
 #include "kernels/topology/corner_table.hpp"
 
@@ -28,6 +29,9 @@ struct SelfIntersectionOptions {
   /// Raised by the caller to stop the search early (checked between blocks of leaves); the
   /// pairs found so far are returned and the caller, who raised it, knows they are incomplete.
   const std::atomic<bool>* cancel = nullptr;
+  /// Polled between blocks of leaves (its stop throws: nothing is returned) and told the
+  /// fraction of the blocks searched.
+  const Checkpoint* checkpoint = nullptr;
 };
 
 /// Every pair of faces (f, g), f < g, that intersect improperly, sorted.
