@@ -125,8 +125,25 @@ TEST(AdversarialUpdate, LineAtAnAbsurdDistanceIsRefused) {
   const auto s = test::run_lode({"simplify", "--mesh", (tmp.path() / "m.ply").string(), "--faces", "0", "--out",
                                  (tmp.path() / "s.ply").string()});
   EXPECT_EQ(s.exit_code, 2);
-  EXPECT_NE(s.err.find("must be greater than 0"), std::string::npos) << s.err;
+  EXPECT_NE(s.err.find("--faces: must be at least 4 (given: 0)"), std::string::npos) << s.err;
   EXPECT_LT(s.err.size(), 200u) << s.err;
+  // Every range reads the same way, with the option's real bounds.
+  const std::string m = (tmp.path() / "m.ply").string();
+  for (const auto& [args, message] : std::vector<std::pair<std::vector<std::string>, std::string>>{
+           {{"simplify", "--mesh", m, "--faces", "3", "--out", "s.ply"}, "--faces: must be at least 4 (given: 3)"},
+           {{"simplify", "--mesh", m, "--ratio", "1.5", "--out", "s.ply"}, "--ratio: must be between 0 and 1 (given: 1.5)"},
+           {{"simplify", "--mesh", m, "--feature-angle", "200", "--ratio", "0.5", "--out", "s.ply"},
+            "--feature-angle: must be between 0 and 180 (given: 200)"},
+           {{"reconstruct", "--mesh", m, "--edge", "-1", "--out", "r.ply"}, "--edge: must be greater than 0 (given: -1)"},
+           {{"check", "--mesh", m, "--threads", "-2"}, "--threads: must be 0 or more (given: -2)"},
+           {{"generate", "--out", "g.ply", "--triangles", "5"}, "--triangles: must be at least 12 (given: 5)"},
+           {{"model", "--lines", "l.csv", "--cell", "1", "--band", "0", "--out", "o.ply"},
+            "--band: must be between 1 and 16 (given: 0)"}}) {
+    const auto e = test::run_lode(args);
+    EXPECT_EQ(e.exit_code, 2) << args[0] << " " << args[3];
+    EXPECT_NE(e.err.find(message), std::string::npos) << e.err;
+    EXPECT_LT(e.err.size(), 200u) << e.err;
+  }
 }
 
 // 200,000 points within a metre (the fuzzer's old finding: 108 s, then out of memory): the

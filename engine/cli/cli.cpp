@@ -2,6 +2,8 @@
 #include "engine/cli/cli.hpp"
 
 #include <cmath>
+#include <functional>
+#include <sstream>
 #include <stdexcept>
 
 #include <algorithm>
@@ -31,9 +33,11 @@ void check_memory(const Common& common, std::size_t vertices, std::size_t faces,
 
 namespace {
 
-CLI::Validator number_check(bool strict) {
+// A number whose range is `ok`; the message says the range (`must`) and the value given, in the
+// form CLI11 prefixes with the option's name: "--faces: must be at least 4 (given: 0)".
+CLI::Validator number_check(std::function<bool(double)> ok, std::string must, std::string name) {
   return CLI::Validator(
-      [strict](std::string& text) -> std::string {
+      [ok = std::move(ok), must](std::string& text) -> std::string {
         double v = 0;
         try {
           std::size_t used = 0;
@@ -43,22 +47,39 @@ CLI::Validator number_check(bool strict) {
           return "'" + text + "' is not a number";
         }
         if (!std::isfinite(v)) return "'" + text + "' is not a finite number";
-        if (strict ? !(v > 0) : !(v >= 0)) return text + ": must be " + (strict ? "greater than 0" : "0 or more");
+        if (!ok(v)) return "must be " + must + " (given: " + text + ")";
         return {};
       },
-      strict ? "POSITIVE" : "NONNEGATIVE");
+      std::move(name));
+}
+
+// 4, 0.5, 1e-06: the shortest text of a bound.
+std::string number_text(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
 }
 
 }  // namespace
 
 const CLI::Validator& positive() {
-  static const CLI::Validator v = number_check(true);
+  static const CLI::Validator v = number_check([](double x) { return x > 0; }, "greater than 0", "POSITIVE");
   return v;
 }
 
 const CLI::Validator& non_negative() {
-  static const CLI::Validator v = number_check(false);
+  static const CLI::Validator v = number_check([](double x) { return x >= 0; }, "0 or more", "NONNEGATIVE");
   return v;
+}
+
+CLI::Validator at_least(double min) {
+  return number_check([min](double x) { return x >= min; }, "at least " + number_text(min), ">=" + number_text(min));
+}
+
+CLI::Validator between(double lo, double hi) {
+  return number_check([lo, hi](double x) { return x >= lo && x <= hi; },
+                      "between " + number_text(lo) + " and " + number_text(hi),
+                      "[" + number_text(lo) + ", " + number_text(hi) + "]");
 }
 
 void add_common_options(CLI::App& app, Common& common) {
@@ -95,8 +116,12 @@ namespace {
 template <class Read>
 auto read_input(const std::string& path, Common& common, Read read) {
   if (!common.picker) common.picker.emplace(common.elements);
+  if (common.control.progress) common.control.progress("read " + std::filesystem::path(path).filename().string(), 0.0);
   std::vector<std::string> warnings;
   auto value = read(*common.picker, &warnings);
+  // The readers do not poll the flag: a signal during a long read is honoured as it ends (so a
+  // command without a pipeline, convert, stops too).
+  if (common.control.cancel && common.control.cancel->load()) throw Cancelled("interrupted while reading " + path);
   for (const std::string& w : warnings) say(common, "warning: " + w);
   if (common.file_units.empty()) common.file_units = io::length_unit_of(path);
   return value;
@@ -140,7 +165,9 @@ void check_outputs(const std::vector<std::filesystem::path>& outputs, const std:
 }
 
 void say(const Common& common, const std::string& line) {
-  if (!common.quiet) std::cerr << line << '\n';
+  if (common.quiet) return;
+  if (common.bar) common.bar->finish();  // the line replaces the bar; the next progress redraws it
+  std::cerr << line << '\n';
 }
 
 ProgressBar::ProgressBar(const Common& common, std::string label)
@@ -165,7 +192,10 @@ void ProgressBar::update(std::string_view stage, double fraction) {
   line += (percent < 10 ? "  " : percent < 100 ? " " : "") + std::to_string(percent) + "% ";
   line += std::string(stage.substr(0, 40));
   line += "\033[K";  // erase the rest of a longer previous line
+  // Kernels report every hundredth of their work: most calls change nothing on the line.
+  if (drawn_ && line == last_) return;
   std::cerr << line << std::flush;
+  last_ = std::move(line);
   drawn_ = true;
 }
 

@@ -28,6 +28,8 @@ using Json = nlohmann::ordered_json;
 
 inline constexpr int kExitOk = 0, kExitDefects = 1, kExitBadInput = 2, kExitInternal = 3;
 
+class ProgressBar;
+
 struct Common {
   int threads = 0;     ///< 0: all cores
   bool quiet = false;  ///< no human summary on stderr
@@ -43,6 +45,8 @@ struct Common {
   /// --units m|ft ("" unless given), and the unit the first mesh read declares (GOCAD AXIS_UNIT,
   /// OMF units; "" when none): units() picks the option, else the file's, else metres.
   std::string units, file_units;
+  /// The command's progress line (main.cpp), erased by say() before a line is printed.
+  ProgressBar* bar = nullptr;
 };
 
 /// The model's length unit for reports and views: --units, else what the input mesh says, else "m".
@@ -78,6 +82,10 @@ struct Command {
 /// own PositiveNumber prints the whole range of a double, 300 digits long.
 const CLI::Validator& positive();
 const CLI::Validator& non_negative();
+/// Range checks in the same words: "--faces: must be at least 4 (given: 0)", "--min-quality:
+/// must be between 0 and 1 (given: 2)".
+CLI::Validator at_least(double min);
+CLI::Validator between(double lo, double hi);
 
 /// Adds --threads and --quiet to a subcommand.
 void add_common_options(CLI::App& app, Common& common);
@@ -136,7 +144,7 @@ class ProgressBar {
  private:
   std::mutex mutex_;
   bool enabled_ = false, drawn_ = false;
-  std::string label_;
+  std::string label_, last_;  // last_: the line drawn last (an unchanged line is not redrawn)
 };
 
 // The report builders (engine/src/report_json.cpp, shared with the library's callers), under

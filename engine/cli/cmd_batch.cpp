@@ -139,6 +139,7 @@ Command add_batch(CLI::App& root, Common& common) {
             }
             ProgressBar bar(common, "batch");
             p.control.progress = bar.callback();
+            p.control.cancel = common.control.cancel;  // SIGINT/SIGTERM: jobs not started are cancelled
             const BatchResult r = run_batch(manifest, p);
             bar.finish();
             if (!o->summary.empty()) io::write_file_atomically(o->summary, batch_summary_json(r));

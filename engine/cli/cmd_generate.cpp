@@ -19,7 +19,8 @@ Command add_generate(CLI::App& root, Common& common) {
   app->add_option("--lines-out", o->lines_out, "Also write control polylines here (.csv .obj)");
   app->add_option("--seed", o->body.seed, "Random seed")->default_val(1);
   app->add_option("--triangles", o->body.triangles, "Requested triangle count (result: nearest 12 n^2)")
-      ->default_val(100000);
+      ->default_val(100000)
+      ->check(at_least(12));
   app->add_option("--centre", [o](const CLI::results_t& r) {
         if (r.size() != 3) return false;
         o->body.centre_x = std::stod(r[0]), o->body.centre_y = std::stod(r[1]), o->body.centre_z = std::stod(r[2]);

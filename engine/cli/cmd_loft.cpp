@@ -36,6 +36,7 @@ Command add_loft(CLI::App& root, Common& common) {
             LoftReport r;
             const Polylines strings = read_lines_input(o->lines, common);
             check_elements(common);
+            p.control = common.control;
             const Mesh m = loft(strings, p, r);
             io::write_mesh(m, o->out);
             if (!o->report.empty()) {
@@ -82,6 +83,7 @@ Command add_splice(CLI::App& root, Common& common) {
             for (const auto& p : o->meshes) ms.push_back(read_mesh_input(p, common));
             check_elements(common);
             SpliceReport r;
+            o->p.control = common.control;
             const Mesh m = splice(ms, o->p, r);
             io::write_mesh(m, o->out);
             if (!o->report.empty()) {

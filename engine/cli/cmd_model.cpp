@@ -25,7 +25,7 @@ Command add_model(CLI::App& root, Common& common) {
   app->add_option("--offset", o->p.offset, "Off-surface constraint offset along normals, model units (negative: half a cell)")
       ->default_val(-1.0);
   app->add_option("--tolerance", o->p.snap_tolerance, "Snap tolerance d_max, model units (negative: two cells)")->default_val(-1.0);
-  app->add_option("--band", o->p.band_half_width, "Band half width, voxels")->default_val(2);
+  app->add_option("--band", o->p.band_half_width, "Band half width, voxels")->default_val(2)->check(between(1, 16));
   app->add_option("--leaf-points", o->p.leaf_points, "Partition of unity: octree leaf capacity (centres)")->default_val(40);
   app->add_flag("--no-snap", o->no_snap, "Leave the iso-surface unsnapped");
   app->add_flag("--keep-left", o->p.keep_left, "Keep the left side of each boundary (default: the right)");

@@ -46,8 +46,9 @@ Command add_simplify(CLI::App& root, Common& common) {
   app->add_option("--out", o->out, "Output mesh; format from its extension")->required();
   app->add_option("--report", o->report, "Write the JSON report here");
   auto* ratio = app->add_option("--ratio", o->ratio, "Output faces / input faces, in [0, 1)")
-                    ->check(CLI::Range(0.0, 1.0));
-  auto* faces = app->add_option("--faces", o->faces, "Output face count to reach (or fewer)")->check(positive());
+                    ->check(between(0, 1));
+  // 4: the fewest faces a closed surface has (a tetrahedron).
+  auto* faces = app->add_option("--faces", o->faces, "Output face count to reach (or fewer)")->check(at_least(4));
   ratio->excludes(faces);
   app->add_option("--max-error", o->max_error,
                   "Largest collapse error, model units (RMS distance of a new vertex to the planes of the faces it "
@@ -63,16 +64,16 @@ Command add_simplify(CLI::App& root, Common& common) {
   app->add_option("--feature-angle", o->p.feature_angle_deg,
                   "Edges whose faces turn by more than this are features and keep their vertices, degrees (180: none)")
       ->default_val(60.0)
-      ->check(CLI::Range(0.0, 180.0));
+      ->check(between(0, 180));
   app->add_flag("--free-borders", o->keep_borders_free, "Let border vertices move along the border (default: locked)");
   app->add_option("--normal-turn", o->p.max_normal_turn_deg,
                   "Refuse a collapse that turns a face normal by more than this, degrees")
       ->default_val(90.0)
-      ->check(CLI::Range(0.0, 180.0));
+      ->check(between(0, 180));
   app->add_option("--min-quality", o->p.min_quality,
                   "Refuse new faces of lower quality (1 equilateral) unless no worse than those they replace")
       ->default_val(0.1)
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(between(0, 1));
   app->add_flag("--no-self-intersections", [o](std::int64_t) { o->p.check_self_intersections = false; },
                 "Skip the exact self-intersection tests of the collapses (faster, no guarantee)");
   add_common_options(*app, common);
@@ -88,6 +89,7 @@ Command add_simplify(CLI::App& root, Common& common) {
             if (o->ratio >= 0) p.ratio = o->ratio;
             if (o->max_error >= 0) p.max_error = o->max_error;
             p.lock_borders = !o->keep_borders_free;
+            p.control = common.control;
             const Mesh mesh = read_mesh_input(o->mesh, common);
             if (!o->lock_lines.empty()) {
               p.lock_lines = read_lines_input(o->lock_lines, common);

@@ -65,6 +65,10 @@ int main(int argc, char** argv) {
       // A signal that comes after a command finished cleanly interrupted nothing (its outputs are
       // whole, written atomically): the run says 0, not 130. A failed run that was signalled
       // (a batch with cancelled jobs) says 130.
+      // Every command's stages (and the kernels inside long ones) draw one progress line on a
+      // terminal; `lode batch` and `lode section` draw their own.
+      ProgressBar bar(common, c.app->get_name());
+      if (bar.enabled()) common.bar = &bar, common.control.progress = bar.callback();
       const int code = c.run();
       return code != 0 && g_interrupted.load() ? kExitInterrupted : code;
     } catch (const lode::Cancelled& e) {
