@@ -146,6 +146,34 @@ TEST(AdversarialUpdate, LineAtAnAbsurdDistanceIsRefused) {
   }
 }
 
+// A model at 1e150 (a unit or export gone wrong): every squared distance and volume overflows,
+// and Embree's float frame cannot hold it. Every command refuses it naming a vertex, exit 2,
+// nothing written (it was exit 1, "2010 control points farther than the maximum distance inf
+// ... distance 0").
+TEST(AdversarialUpdate, CoordinatesBeyondTheComputationAreRefused) {
+  test::TempDir tmp;
+  Mesh big = lens();
+  Polylines lines = over_top({{-50, 0}, {50, 0}}, 2.0);
+  for (auto* c : {&big.x, &big.y, &big.z, &lines.x, &lines.y, &lines.z})
+    for (double& v : *c) v *= 1e150;
+  io::write_mesh(big, tmp / "m.ply");
+  io::write_polylines(lines, tmp / "l.csv");
+  const std::string m = (tmp / "m.ply").string(), l = (tmp / "l.csv").string(), out = (tmp / "o.ply").string();
+  for (const std::vector<std::string>& args : std::vector<std::vector<std::string>>{
+           {"update", "--mesh", m, "--lines", l, "--out", out},
+           {"check", "--mesh", m},
+           {"repair", "--mesh", m, "--out", out},
+           {"simplify", "--mesh", m, "--ratio", "0.5", "--out", out},
+           {"reconstruct", "--mesh", m, "--edge", "1e151", "--out", out},
+           {"snap", "--mesh", m, "--lines", l, "--out", out}}) {
+    const auto r = test::run_lode(args);
+    EXPECT_EQ(r.exit_code, 2) << args[0] << ": " << r.err;
+    EXPECT_NE(r.err.find("larger than 1e+15 model units"), std::string::npos) << args[0] << ": " << r.err;
+    EXPECT_NE(r.err.find("vertex 0 at ("), std::string::npos) << args[0] << ": " << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out)) << args[0];
+  }
+}
+
 // 200,000 points within a metre (the fuzzer's old finding: 108 s, then out of memory): the
 // crossing search counts its candidate pairs first and refuses the tangle as bad input.
 TEST(AdversarialUpdate, TangleOfTwoHundredThousandPointsIsRefused) {

@@ -5,6 +5,7 @@
 #include <tbb/parallel_sort.h>
 
 #include <algorithm>
+#include <sstream>
 #include <span>
 #include <unordered_map>
 #include <cmath>
@@ -36,9 +37,22 @@ void validate_mesh(const Mesh& mesh, const std::string& what) {
     throw InvalidInput(what + ": the face array holds " + std::to_string(mesh.tri.size()) +
                        " ids, not a multiple of 3 (not a triangle mesh)");
   if (nv >= kNoVertex) throw InvalidInput(what + ": too many vertices");
-  for (std::size_t v = 0; v < nv; ++v)
+  // Beyond this magnitude the computation overflows: Embree's float frames (3.4e38) hold the
+  // extents, the volume sums cubes of coordinates, and the predicates' error bounds assume
+  // products well inside double. No real model comes near (mine coordinates are ~1e7 m).
+  constexpr double kMaxCoordinate = 1e15;
+  for (std::size_t v = 0; v < nv; ++v) {
     if (!std::isfinite(mesh.x[v]) || !std::isfinite(mesh.y[v]) || !std::isfinite(mesh.z[v]))
       throw InvalidInput(what + ": vertex " + std::to_string(v) + " has a coordinate that is not a finite number");
+    if (!(std::max({std::fabs(mesh.x[v]), std::fabs(mesh.y[v]), std::fabs(mesh.z[v])}) <= kMaxCoordinate)) {
+      std::ostringstream m;
+      m.precision(12);
+      m << what << ": vertex " << v << " at (" << mesh.x[v] << ", " << mesh.y[v] << ", " << mesh.z[v]
+        << ") has a coordinate larger than " << kMaxCoordinate
+        << " model units, beyond what the computation can hold (another unit or coordinate system?)";
+      throw InvalidInput(m.str());
+    }
+  }
   for (std::size_t i = 0; i < mesh.tri.size(); ++i)
     if (mesh.tri[i] >= nv)
       throw InvalidInput(what + ": face " + std::to_string(i / 3) + " refers to vertex " + std::to_string(mesh.tri[i]) +

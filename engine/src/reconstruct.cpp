@@ -931,6 +931,9 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     rep.defects = d;
     rep.valid = d.empty();
   }
+  for (std::size_t v = 0; v < m.num_vertices(); ++v)  // what a caller writes must be numbers
+    if (!std::isfinite(m.x[v]) || !std::isfinite(m.y[v]) || !std::isfinite(m.z[v]))
+      throw InvalidInput("reconstruct: output vertex " + std::to_string(v) + " has a coordinate that is not a finite number");
   rep.output_vertices = m.num_vertices();
   rep.output_faces = m.num_faces();
   clock.stage("report", 1.0);

@@ -687,6 +687,10 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
       } else {
         now = {old[0] + u[3 * s], old[1] + u[3 * s + 1], old[2] + u[3 * s + 2]};
       }
+      // A solve that overflowed (or a singular system) must not reach the model: rolled back.
+      if (!std::isfinite(now[0]) || !std::isfinite(now[1]) || !std::isfinite(now[2]))
+        throw InvalidInput("update: the deformation solve gave vertex " + std::to_string(v) +
+                           " a position that is not a finite number; nothing was changed");
       if (now == old) continue;
       if (v < journal.vertices) moved_backup.emplace_back(v, old), moved_mark[v] = 1;
       mesh.x[v] = now[0], mesh.y[v] = now[1], mesh.z[v] = now[2];

@@ -63,7 +63,8 @@ struct CheckReport {
 CheckReport check(const Mesh& mesh, const CheckParams& params = {});
 
 /// Throws InvalidInput naming the first face or vertex at fault when ids are out of range,
-/// the face array is not a multiple of 3, or a coordinate is NaN or infinite.
+/// the face array is not a multiple of 3, or a coordinate is NaN or infinite or larger in
+/// magnitude than 1e15 (where the computation would overflow).
 void validate_mesh(const Mesh& mesh, const std::string& what = "mesh");
 
 }  // namespace lode
