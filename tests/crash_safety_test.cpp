@@ -196,7 +196,7 @@ KillTally kill_runs(int kills, uint64_t seed, const fs::path& dir, const std::st
 TEST(CrashSafety, KilledUpdateLeavesThePreviousFileOrTheNewOne) {
   test::TempDir tmp;
   GenerateParams body;
-  body.triangles = 20000;  // a run is mostly the process's start (~0.1 s): a smaller mesh gains little
+  body.triangles = 5000;  // a run is then mostly the process start (~0.1 s): 200 kills in ~10 s
   io::write_mesh(generate_orebody(body), tmp / "mesh.ply");
   GenerateLinesParams la, lb;
   la.sections = lb.sections = 1;
