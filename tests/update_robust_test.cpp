@@ -89,6 +89,40 @@ void expect_valid_output(const Mesh& before, const Polylines& lines, const Updat
   std::size_t binned = 0;
   for (std::size_t b : rep.quality_created.histogram) binned += b;
   EXPECT_EQ(binned, rep.quality_created.faces);
+  // The inherited ones (a created face under 20 degrees no worse than the input's worst face
+  // at one of its input vertices), recounted from the two meshes: the report's created faces
+  // under 20 degrees that are not inherited are at least those found here (it may count a
+  // few more faces as created, never fewer).
+  auto min_angle = [](const Mesh& m, const uint32_t* t) {
+    double worst = 180;
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t a = t[k], b = t[(k + 1) % 3], c = t[(k + 2) % 3];
+      const double ux = m.x[b] - m.x[a], uy = m.y[b] - m.y[a], uz = m.z[b] - m.z[a];
+      const double vx = m.x[c] - m.x[a], vy = m.y[c] - m.y[a], vz = m.z[c] - m.z[a];
+      const double cx = uy * vz - uz * vy, cy = uz * vx - ux * vz, cz = ux * vy - uy * vx;
+      worst = std::min(worst, std::atan2(std::sqrt(cx * cx + cy * cy + cz * cz), ux * vx + uy * vy + uz * vz) * 180 / M_PI);
+    }
+    return worst;
+  };
+  std::vector<double> input_worst(before.num_vertices(), 180);
+  for (std::size_t f = 0; f < before.num_faces(); ++f) {
+    const double a = min_angle(before, &before.tri[3 * f]);
+    for (int k = 0; k < 3; ++k) input_worst[before.tri[3 * f + k]] = std::min(input_worst[before.tri[3 * f + k]], a);
+  }
+  std::size_t low_not_inherited = 0;
+  for (std::size_t f = 0; f < r.mesh.num_faces(); ++f) {
+    std::array<uint32_t, 3> t{r.mesh.tri[3 * f], r.mesh.tri[3 * f + 1], r.mesh.tri[3 * f + 2]};
+    std::sort(t.begin(), t.end());
+    if (input_faces.count(t)) continue;
+    const double a = min_angle(r.mesh, &r.mesh.tri[3 * f]);
+    if (!(a < 20)) continue;
+    bool inherited = false;
+    for (uint32_t v : t) inherited = inherited || (v < before.num_vertices() && input_worst[v] <= a + 1e-6);
+    low_not_inherited += inherited ? 0 : 1;
+  }
+  const std::size_t low = rep.quality_created.histogram[0] + rep.quality_created.histogram[1] + rep.quality_created.histogram[2];
+  EXPECT_GE(low - rep.created_below_20_inherited + 2, low_not_inherited);
+  EXPECT_LE(rep.created_below_5_inherited, rep.created_below_20_inherited);
 }
 
 Mesh repaired_babbitt() {
@@ -114,6 +148,7 @@ TEST(UpdateRobust, BabbittSectionEdits) {
   ASSERT_TRUE(check(m).valid);
   std::size_t valid = 0, refused = 0, total = 0;
   std::array<std::size_t, 6> created{};  // the created faces' angle histogram, over the valid edits
+  std::size_t inherited20 = 0, inherited5 = 0;  // of those under 20 (5) degrees, the input's own
   for (int axis = 0; axis < 3; ++axis)
     for (double at : {0.3, 0.5, 0.7})
       for (double offset : {-15.0, 10.0, 25.0}) {
@@ -126,6 +161,8 @@ TEST(UpdateRobust, BabbittSectionEdits) {
             ++valid;
             expect_valid_output(m, edit, r, what);
             for (std::size_t b = 0; b < created.size(); ++b) created[b] += r.report.quality_created.histogram[b];
+            inherited20 += r.report.created_below_20_inherited;
+            inherited5 += r.report.created_below_5_inherited;
           } else {
             ++refused;  // ran, and says why the output is not valid (exit 1)
             EXPECT_TRUE(r.report.self_intersecting_pairs > 0 || !r.report.segments_covered) << what;
@@ -142,15 +179,21 @@ TEST(UpdateRobust, BabbittSectionEdits) {
   // The faces the edits created (bins 0-5, 5-10, 10-20, ... degrees): the collapses of the
   // embedding's needles and the apex snaps beside the chains, before the solve and again after
   // it, took this from 86% with every angle >= 20 degrees and 3.1% under 5 (the whole sweep) to
-  // 96% and 0.28% (this subset: 94.6% and 0.28%).
+  // 96% and 0.28%; the chain slides after the solve and the target field from short control
+  // segments to 97.3% (this subset: 97.1% and 0.21%; 99.25% with the inherited aside).
   std::size_t n = 0;
   for (std::size_t b : created) n += b;
   ASSERT_GT(n, 0u);
   const double good = static_cast<double>(n - created[0] - created[1] - created[2]) / static_cast<double>(n);
   const double needles = static_cast<double>(created[0]) / static_cast<double>(n);
-  std::cout << "created faces " << n << ": " << 100 * good << "% >= 20 deg, " << created[0] << " under 5 deg\n";
-  EXPECT_GE(good, 0.935);
-  EXPECT_LE(needles, 0.005);
+  const double good_new = 1 - static_cast<double>(created[0] + created[1] + created[2] - inherited20) / static_cast<double>(n);
+  std::cout << "created faces " << n << ": " << 100 * good << "% >= 20 deg, " << created[0] << " under 5 deg; the inherited ("
+            << inherited20 << " under 20, " << inherited5 << " under 5) aside: " << 100 * good_new << "%, "
+            << created[0] - inherited5 << " under 5\n";
+  EXPECT_GE(good, 0.96);
+  EXPECT_LE(needles, 0.003);
+  // The line, where the input had no face as bad: 99%.
+  EXPECT_GE(good_new, 0.99);
 }
 
 // A UV-style lens whose poles are fans of 300 thin triangles around a cone apex: loops through
