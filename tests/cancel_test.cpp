@@ -89,6 +89,8 @@ TEST_F(Cancel, SigtermInsideLongKernelsEndsTheCommandAtOnce) {
        "level_set", 10, 40, "c.ply"},
       {"update, after the embedding", {"update", "--mesh", path("m.ply"), "--lines", path("l.csv"), "--out", path("u.ply")},
        "embed", 34, 36, "u.ply"},
+      {"model, the field's band", {"model", "--lines", path("l.csv"), "--cell", "6", "--out", path("o.ply")}, "fit", 29,
+       31, "o.ply"},
       {"convert, reading an OBJ", {"convert", path("m.obj"), path("v.ply")}, "read m.obj", -1, 1, "v.ply"},
   };
   std::string figures;
@@ -101,7 +103,9 @@ TEST_F(Cancel, SigtermInsideLongKernelsEndsTheCommandAtOnce) {
     EXPECT_EQ(r.exit_code, 130) << c.what << ": " << r.output;
     EXPECT_NE(r.output.find("interrupted; nothing was written"), std::string::npos) << c.what << ": " << r.output;
     EXPECT_LT(r.signal_to_exit_s, kHardBound) << c.what;
-    if (!c.out.empty()) EXPECT_FALSE(fs::exists(*tmp_ / c.out)) << c.what;
+    if (!c.out.empty()) {
+      EXPECT_FALSE(fs::exists(*tmp_ / c.out)) << c.what;
+    }
     figures += "  " + c.what + ": signal at " + std::to_string(r.signal_at_s) + " s, exit after " +
                std::to_string(r.signal_to_exit_s) + " s\n";
   }

@@ -314,8 +314,15 @@ ImplicitModelResult implicit_model(const ImplicitModelInput& in, const ImplicitM
   seeds.reserve(rep.constraints_on_surface);
   for (std::size_t i = 0; i < cx.size(); ++i)
     if (cv[i] == 0.0) seeds.push_back({cx[i], cy[i], cz[i]});
-  const FieldBatch batch = [&field](std::span<const double> x, std::span<const double> y, std::span<const double> z,
-                                    std::span<double> out) { field.evaluate(x, y, z, out); };
+  // The band's size is not known ahead (it grows until it holds the surface): no fraction to
+  // report, but each batch of field values polls the cancel flag (8 s at a 4 m cell here).
+  kernels::Checkpoint stop = clock.checkpoint("isosurface", 0.6);
+  stop.progress = nullptr;
+  const FieldBatch batch = [&field, &stop](std::span<const double> x, std::span<const double> y,
+                                           std::span<const double> z, std::span<double> out) {
+    stop.poll("field evaluation");
+    field.evaluate(x, y, z, out);
+  };
   FieldSurface fs = implicit_surface(batch, seeds, origin, p.cell, p.band_half_width, p.max_band_voxels);
   rep.band_voxels = fs.active_voxels;
   rep.band_complete = fs.complete;
