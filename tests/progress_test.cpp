@@ -42,7 +42,11 @@ class ProgressLine : public ::testing::Test {
   static void SetUpTestSuite() {
     tmp_ = new test::TempDir;
     GenerateParams body;
+#if defined(__SANITIZE_ADDRESS__)
+    body.triangles = 50000;  // ASan is ~4x slower; the search still reports from inside
+#else
     body.triangles = 200000;
+#endif
     io::write_mesh(generate_orebody(body), *tmp_ / "m.ply");
     GenerateLinesParams lines;
     lines.sections = 1, lines.open_lines = 1, lines.crossing_pairs = 0;

@@ -183,6 +183,10 @@ void ProgressBar::update(std::string_view stage, double fraction) {
     drawn_ = false;
     return;
   }
+  // Kernels report from several threads: a fraction that arrives after a larger one of the same
+  // stage is dropped, so the line never goes back.
+  if (drawn_ && stage == stage_ && fraction < fraction_) return;
+  stage_ = stage, fraction_ = fraction;
   constexpr int kWidth = 30;
   const double f = std::clamp(fraction, 0.0, 1.0);
   const int filled = static_cast<int>(f * kWidth + 0.5);

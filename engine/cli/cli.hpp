@@ -145,6 +145,8 @@ class ProgressBar {
   std::mutex mutex_;
   bool enabled_ = false, drawn_ = false;
   std::string label_, last_;  // last_: the line drawn last (an unchanged line is not redrawn)
+  std::string stage_;         // the stage and fraction drawn last
+  double fraction_ = 0;
 };
 
 // The report builders (engine/src/report_json.cpp, shared with the library's callers), under

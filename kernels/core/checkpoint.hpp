@@ -55,16 +55,23 @@ class WorkMeter {
     if (!cp_) return;
     cp_->poll(where_);
     if (!cp_->progress || total_ == 0) return;
-    const std::size_t before = done_.fetch_add(items, std::memory_order_relaxed);
-    const std::size_t after = before + items;
-    if (after * 100 / total_ != before * 100 / total_) cp_->report(std::min(1.0, static_cast<double>(after) / static_cast<double>(total_)));
+    const std::size_t after = done_.fetch_add(items, std::memory_order_relaxed) + items;
+    // Each hundredth once, by the thread that got there first (the callee still sees them
+    // slightly out of order when two threads report at once).
+    const std::size_t hundredths = std::min<std::size_t>(100, after * 100 / total_);
+    std::size_t shown = shown_.load(std::memory_order_relaxed);
+    while (hundredths > shown)
+      if (shown_.compare_exchange_weak(shown, hundredths, std::memory_order_relaxed)) {
+        cp_->report(static_cast<double>(hundredths) / 100.0);
+        break;
+      }
   }
 
  private:
   const Checkpoint* cp_;
   std::size_t total_;
   const char* where_;
-  std::atomic<std::size_t> done_{0};
+  std::atomic<std::size_t> done_{0}, shown_{0};
 };
 
 }  // namespace lode::kernels
