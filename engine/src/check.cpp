@@ -101,11 +101,13 @@ CheckReport check(const Mesh& mesh, const CheckParams& params) {
   // Topology.
   const VertexCorners vc = build_vertex_corners(mesh.tri, nv);
   const CornerTable ct = build_corner_table(mesh.tri, vc);
+  clock.within("topology", 0.15);  // each step here is ~0.1 s at 1M faces, 1 s at 10M
   for (std::size_t v = 0; v < nv; ++v) r.unreferenced_vertices += vc.offset[v] == vc.offset[v + 1] ? 1 : 0;
   const auto border = edges_with_status(ct, mesh.tri, EdgeStatus::border);
   const auto nm_edges = edges_with_status(ct, mesh.tri, EdgeStatus::non_manifold);
   const auto flipped = edges_with_status(ct, mesh.tri, EdgeStatus::flipped);
   const auto nm_vertices = non_manifold_vertices(mesh.tri, vc);
+  clock.within("topology", 0.2);
   r.border_edges = border.size();
   r.non_manifold_edges = nm_edges.size();
   r.flipped_edges = flipped.size();
@@ -115,6 +117,7 @@ CheckReport check(const Mesh& mesh, const CheckParams& params) {
   r.flipped_edge_list = first_n(flipped, params.max_listed);
   r.non_manifold_vertex_list = first_n(nm_vertices, params.max_listed);
   r.components = connected_components(mesh.tri, nv).count;
+  clock.within("topology", 0.25);
   r.boundary_loops = boundary_loops(ct, mesh.tri).num_loops();
   clock.stage("topology", 0.3);
 
@@ -131,6 +134,7 @@ CheckReport check(const Mesh& mesh, const CheckParams& params) {
     if (degenerate[f]) degenerate_list.push_back(static_cast<uint32_t>(f));
   r.degenerate_faces = degenerate_list.size();
   r.degenerate_face_list = first_n(degenerate_list, params.max_listed);
+  clock.within("faces_and_vertices", 0.35);
   std::vector<uint8_t> unpaired(degenerate);  // faces the self-intersection search leaves out
   std::unordered_map<uint32_t, std::vector<uint32_t>> repeats;  // a face's first copy -> its repeats
   {
@@ -153,6 +157,7 @@ CheckReport check(const Mesh& mesh, const CheckParams& params) {
     r.duplicate_vertices = dup.size();
     r.duplicate_vertex_list = first_n(dup, params.max_listed);
   }
+  clock.within("faces_and_vertices", 0.4);
   {
     // The repeats of a face (on the same vertex ids) after the first are not paired in the
     // self-intersection search either: one triangle repeated 300,000 times would otherwise
