@@ -238,9 +238,11 @@ class Remesher {
   }
 
   // The target length field: from each locked vertex's start size, growing by the gradation
-  // per unit of geodesic distance along edges, the smallest over the locked vertices.
+  // per unit of geodesic distance along edges, the smallest over the locked vertices, never
+  // above max_edge: the search stops where the field reaches it (a band around the chains,
+  // not the whole region; the vertices beyond, or with no locked vertex to reach, get max_edge).
   void sizes() {
-    size_.assign(region_.size(), std::numeric_limits<double>::infinity());
+    size_.assign(region_.size(), p_.max_edge);
     using Item = std::pair<double, uint32_t>;
     std::priority_queue<Item, std::vector<Item>, std::greater<>> q;
     for (uint32_t i = 0; i < region_.size(); ++i)
@@ -264,7 +266,7 @@ class Remesher {
       }
     }
     for (double& d : size_)
-      if (!std::isfinite(d)) d = p_.target_edge;
+      if (!std::isfinite(d)) d = p_.target_edge;  // no max_edge, and no locked vertex reached
   }
 
   // Faces with a region vertex, each once (from its first region vertex in region order).
@@ -423,6 +425,33 @@ class Remesher {
     return ok && n >= 3 && !sharp(prev, first);
   }
 
+  // u lies on a crease that runs straight through it along u-w: exactly two of its edges are
+  // sharper than the feature angle, u-w and u-x, and x, u, w are within 10 degrees of a line.
+  // Collapsed into w, u's faces go to w and the crease runs w-x, where it ran w-u-x.
+  bool on_straight_crease(uint32_t u, uint32_t w) const {
+    const double crease_cos = std::cos(p_.feature_angle_deg * std::numbers::pi / 180);
+    const P3 U = pos(u);
+    std::vector<uint32_t> sharp;
+    bool ok = true;
+    for_each_fan_corner(m_.ct, u, [&](uint32_t c) {
+      // The edge u -> next(c)'s vertex, between this face and the one across it.
+      if (m_.ct.edge_status[prev_corner(c)] != EdgeStatus::manifold) {
+        ok = false;
+        return;
+      }
+      const uint32_t p = m_.tri[next_corner(c)], q = m_.tri[prev_corner(c)];
+      const uint32_t o = m_.ct.opp[prev_corner(c)];
+      const uint32_t r = m_.tri[o];
+      const P3 n0 = cross(sub(pos(p), U), sub(pos(q), U)), n1 = cross(sub(pos(r), U), sub(pos(p), U));
+      const double l0 = norm(n0), l1 = norm(n1);
+      if (l0 > 0 && l1 > 0 && dot(n0, n1) < crease_cos * l0 * l1) sharp.push_back(p);
+    });
+    if (!ok || sharp.size() != 2 || (sharp[0] != w && sharp[1] != w)) return false;
+    const uint32_t x = sharp[0] == w ? sharp[1] : sharp[0];
+    const P3 a = sub(U, pos(w)), b = sub(pos(x), U);
+    return dot(a, b) > std::cos(10 * std::numbers::pi / 180) * norm(a) * norm(b);
+  }
+
   void set_edge(uint32_t a, uint32_t b, bool on) {
     const uint64_t k = edge_key(a, b);
     auto it = std::lower_bound(locked_edges_.begin(), locked_edges_.end(), k);
@@ -456,7 +485,7 @@ class Remesher {
         if (wc || locked_[idx(w)] || !smooth(w)) return false;
         take_place = true;
       }
-    } else if (!smooth(u)) {
+    } else if (!smooth(u) && !on_straight_crease(u, w)) {
       return false;
     }
     const P3 P = take_place ? pos(u) : pos(w);
