@@ -839,8 +839,11 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
       // A region of a fifth of the mesh or more is checked faster by the whole-mesh collision
       // search (one tree, each pair once) than by one index query per face.
       std::vector<std::pair<uint32_t, uint32_t>> pairs;
+      // The longest search of an update (0.65 s for the section loops of a 1M model): it stops
+      // within a block when cancelled, and reports its progress.
+      const Checkpoint searching = clock.checkpoint("self_intersections", 0.95);
       if (5 * roi_faces.size() >= mesh.num_faces()) {
-        for (const auto& pr : self_intersections(view(mesh)))
+        for (const auto& pr : self_intersections(view(mesh), {.checkpoint = &searching}))
           if (std::binary_search(roi_faces.begin(), roi_faces.end(), pr.first) ||
               std::binary_search(roi_faces.begin(), roi_faces.end(), pr.second))
             pairs.push_back(pr);
@@ -878,7 +881,7 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
           for (std::size_t i = 0; i < verts.size(); ++i) md.certified.set(verts[i], ok[i]);
           cert = &md.certified;
         }
-        pairs = md.scene->intersecting_pairs(view(mesh), roi_faces, cert);
+        pairs = md.scene->intersecting_pairs(view(mesh), roi_faces, cert, &searching);
       }
       rep.self_intersections_found = pairs.size();
       // Local repair: relax the free ROI vertices around the intersecting faces (deformation

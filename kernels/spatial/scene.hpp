@@ -120,9 +120,11 @@ class Scene {
   /// `certified`, when given, marks (value 1) vertices whose fans are certified
   /// (kernels/spatial/fan_certificate.hpp): pairs of faces through such a vertex meet properly
   /// and are not tested (most of the candidates are the faces around a face's own corners).
+  /// `checkpoint`: polled per block of 512 faces (its stop throws), told the fraction done.
   [[nodiscard]] std::vector<std::pair<uint32_t, uint32_t>> intersecting_pairs(const MeshView& mesh,
                                                                               std::span<const uint32_t> faces,
-                                                                              const IndexScratch* certified = nullptr) const;
+                                                                              const IndexScratch* certified = nullptr,
+                                                                              const Checkpoint* checkpoint = nullptr) const;
 
   struct Impl;
 

@@ -100,7 +100,8 @@ bool pair_callback(RTCPointQueryFunctionArguments* args) {
 
 std::vector<std::pair<uint32_t, uint32_t>> Scene::intersecting_pairs(const MeshView& mesh,
                                                                      std::span<const uint32_t> faces,
-                                                                     const IndexScratch* certified) const {
+                                                                     const IndexScratch* certified,
+                                                                     const Checkpoint* checkpoint) const {
   const Impl& s = *impl_;
   std::vector<std::pair<uint32_t, uint32_t>> pairs;
   if (faces.empty() || !s.scene) return pairs;
@@ -144,9 +145,11 @@ std::vector<std::pair<uint32_t, uint32_t>> Scene::intersecting_pairs(const MeshV
   constexpr std::size_t kBlock = 512;
   const std::size_t nblocks = (faces.size() + kBlock - 1) / kBlock;
   std::vector<std::vector<std::pair<uint32_t, uint32_t>>> found(nblocks);
+  WorkMeter meter(checkpoint, nblocks, "region self-intersection search");
   parallel_blocks(nblocks, 1, [&](std::size_t b0, std::size_t b1) {
     RTCPointQueryContext context;
     for (std::size_t b = b0; b < b1; ++b) {
+      meter.add(1);
       const std::size_t lo = b * kBlock, hi = std::min(faces.size(), lo + kBlock);
       for (std::size_t i = lo; i < hi;) {
         PairQuery q{&s, &mesh, &bits, certified, &found[b]};
