@@ -272,6 +272,12 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     sp.rings = 1;
     sp.clip = false;
     sp.drop_conflicting = true;
+    // The feature lines keep every input vertex (0.03 l_rec apart at the fan-pole lens' apex
+    // feet): graded down to that spacing, the band beside them would fill with edges far
+    // shorter than l_rec. Measured there: a floor of 1/16 leaves 94.7% of the free edges in
+    // [0.5, 1.6] l_rec, 0.5 94.9%, 0.8 more than 96% with no face under 5 degrees (1, no
+    // grading, leaves one).
+    sp.grade_floor = 0.8;
     const SnapResult sr = snap(m, si, sp);
     const auto pairs = self_intersections(view(sr.mesh));
     if (pairs.empty() || attempt == 3) {

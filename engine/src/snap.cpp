@@ -134,6 +134,7 @@ SnapResult snap(const Mesh& mesh, const SnapInput& in, const SnapParams& params)
   up.rings = params.rings;
   up.max_distance = rep.tolerance;
   up.snap_fraction = params.snap_fraction;
+  up.remesh_grade_floor = params.grade_floor;
   up.control = params.control;
   ApplyOptions opts;
   opts.skip_far = true;

@@ -637,6 +637,7 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
     if (params.remesh) {
       rmp.target_edge = remesh_target(cl, md.mean_edge);
       rmp.max_edge = std::max(rmp.target_edge, md.mean_edge);
+      rmp.grade_floor = std::clamp(params.remesh_grade_floor, 0.0, 1.0);
       // Before the solve, the needles the imprint made beside its chains are collapsed away
       // (vertices it made only): after it the chains are where the control lines are and a
       // collapse there would have to keep them straight as well.

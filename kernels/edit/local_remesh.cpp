@@ -212,7 +212,7 @@ class Remesher {
 
   // The target at a locked vertex: target_edge, or the length of a shorter chain edge to
   // another kept vertex (two control points closer than the target: the triangles beside that
-  // segment are made that small, not needles), never under a sixteenth of target_edge.
+  // segment are made that small, not needles), never under grade_floor of target_edge.
   double start_size(uint32_t v) const {
     double s = p_.target_edge;
     if (keep_.get(v) == IndexScratch::kNone) return s;
@@ -221,7 +221,7 @@ class Remesher {
       const uint32_t u = m_.tri[next_corner(c)];
       if (keep_.get(u) != IndexScratch::kNone && edge_locked(v, u)) s = std::min(s, norm(sub(pos(u), V)));
     });
-    return std::max(s, p_.target_edge / 16);
+    return std::max(s, p_.target_edge * p_.grade_floor);
   }
 
   void add_region(uint32_t v, double d) {

@@ -30,8 +30,9 @@ namespace lode::kernels {
 struct LocalRemeshParams {
   /// Target length at the locked vertices (model units; <= 0: no splits); at a kept vertex
   /// whose chain edge to another kept vertex is shorter, that edge's length (down to a
-  /// sixteenth of this), so two control points close together get small triangles, not needles.
+  /// `grade_floor` of this), so two control points close together get small triangles, not needles.
   double target_edge = 0;
+  double grade_floor = 1.0 / 16;  ///< the graded target never goes below this fraction of target_edge
   double gradation = 0.5;  ///< growth of the target length per unit of distance from them
   double max_edge = std::numeric_limits<double>::infinity();  ///< the target never exceeds this
   int iterations = 3;      ///< rounds of split, flip and relax

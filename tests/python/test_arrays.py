@@ -15,8 +15,17 @@ def awkward_vertices(n, rng):
     v = np.column_stack([500000 + rng.uniform(-1e3, 1e3, n), 7000000 + rng.uniform(-1e3, 1e3, n),
                          rng.uniform(-500, 500, n)])
     v[0] = [-0.0, 0.0, 5e-324]                    # negative zero, the smallest subnormal
-    v[1] = [np.nextafter(500000, 1e9), 1.7976931348623157e308, -2.2250738585072014e-308]
+    # The largest magnitude a mesh may hold (the engine refuses coordinates beyond 1e15 model
+    # units: its float frames and squared distances would overflow), the smallest normal.
+    v[1] = [np.nextafter(500000, 1e9), 1e15, -2.2250738585072014e-308]
     return v
+
+
+def test_a_coordinate_beyond_what_the_computation_holds_is_refused_naming_the_vertex():
+    v = awkward_vertices(10, np.random.default_rng(7))
+    v[3, 1] = 1.7976931348623157e308
+    with pytest.raises(lode.InvalidInput, match="vertex 3"):
+        lode.Mesh(v, np.array([[0, 1, 2]], dtype=np.uint32))
 
 
 def test_round_trip_is_bit_exact():

@@ -41,6 +41,7 @@ def test_thousand_updates_without_memory_growth_and_roi_locality(tiny):
     for i in range(1000):
         if i == 100:
             rss["warm"] = rss_bytes()
+            warm_vertices = model.mesh.num_vertices
         mesh = model.mesh
         before = np.column_stack([mesh.x, mesh.y, mesh.z]).view(np.uint64).copy()
         reach = (rings + 1) * max_edge(mesh)
@@ -65,14 +66,15 @@ def test_thousand_updates_without_memory_growth_and_roi_locality(tiny):
     rss["end"] = rss_bytes()
     growth = rss["end"] - rss["warm"]
     print(f"RSS after 100 updates {rss['warm'] / 2**20:.1f} MiB, after 1000 {rss['end'] / 2**20:.1f} MiB "
-          f"(+{growth / 2**10:.0f} KiB); mesh {sizes[99]} -> {sizes[-1]} vertices; {refused} refused, "
+          f"(+{growth / 2**10:.0f} KiB); mesh {warm_vertices} -> {sizes[-1]} vertices; {refused} refused, "
           f"{flawed} with defects in the ROI")
     # A resident model never keeps a result that is not valid: such an update is refused (the
     # model unchanged, checked above). The same part pushed back and forth 1 m wears it: each
-    # update leaves its chain's vertices, and after some 60 updates every further push is
-    # refused (a known limit of the update, see docs/robust-update.md); the refused ones run
-    # the whole update too, so their memory is measured as well.
+    # update leaves its chain's vertices, and after some updates every further push is refused
+    # (a known limit of the update, see docs/robust-update.md; how soon depends on the remesh:
+    # after 60 updates since ba97866, about 500 before); the refused ones run the whole update
+    # too, so their memory is measured as well.
     assert flawed == 0
     assert 1000 - refused >= 50, f"only {1000 - refused} updates applied"
-    assert sizes[-1] == sizes[99], "the mesh kept growing: the test would measure that, not a leak"
+    assert sizes[-1] == warm_vertices, "the mesh kept growing: the test would measure that, not a leak"
     assert growth < 1 << 20, f"RSS grew by {growth} bytes over 900 updates"

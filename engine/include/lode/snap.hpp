@@ -46,6 +46,9 @@ struct SnapParams {
   /// closer together than an edge (real section loops, 5 mm apart near their crossings) needs
   /// it small, or two of them land on one vertex and conflict.
   double snap_fraction = 0.15;
+  /// UpdateParams::remesh_grade_floor: how small the triangles beside control points close
+  /// together may be made, as a fraction of the target edge.
+  double grade_floor = 1.0 / 16;
   RunControl control;
 };
 

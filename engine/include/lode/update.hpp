@@ -78,6 +78,11 @@ struct UpdateParams {
   /// (only vertices the update itself made are removed, so the input's vertex ids stay; a chain
   /// vertex collapses along its chain or hands its place to a free neighbour).
   bool remesh_collapse = true;
+  /// The remesh's target edge is graded down, beside two control points closer together than
+  /// it, to their distance, but not below this fraction of it, so the triangles beside a short
+  /// control segment are small rather than needles. 1: one target everywhere. Reconstruct's
+  /// feature snap asks 0.5 (its feature lines are far denser than the edge it makes).
+  double remesh_grade_floor = 1.0 / 16;
   /// Model::update only: keep a result that is not valid (self-intersections left, a chain off
   /// its line, the surface opened) in the model and report it. false (the default for a
   /// resident model): such an update is rolled back and throws ConstraintError naming what is
