@@ -592,7 +592,7 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
         if (const uint32_t k = md.target.get(u); k != IndexScratch::kNone) gone[k] = 1;
       const auto first = static_cast<uint32_t>(journal.vertices);
       const std::vector<uint32_t> remap = compact_vertices(em, rs.removed, first);
-      auto renum = [&](uint32_t v) { return v < first ? v : remap[v - first]; };
+      auto renum = [&](uint32_t v) { return v < first ? v : v - first < remap.size() ? remap[v - first] : kNoVertex; };
       std::size_t n = 0;
       for (std::size_t k = 0; k < er.chain.size(); ++k) {
         if (gone[k]) continue;
@@ -612,7 +612,14 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
         const uint32_t a = renum(static_cast<uint32_t>(e >> 32)), b = renum(static_cast<uint32_t>(e));
         e = (uint64_t{std::min(a, b)} << 32) | std::max(a, b);
       }
+      // An edge of a removed vertex (none should be left: each collapse hands its chain edges
+      // on) would hold kNoVertex; two chains along one edge hold it twice. Neither may stay: a
+      // stale key renumbered by the next compaction reads past its map.
       std::sort(er.chain_edges.begin(), er.chain_edges.end());
+      er.chain_edges.erase(std::unique(er.chain_edges.begin(), er.chain_edges.end()), er.chain_edges.end());
+      std::erase_if(er.chain_edges, [](uint64_t e) {
+        return static_cast<uint32_t>(e >> 32) == kNoVertex || static_cast<uint32_t>(e) == kNoVertex;
+      });
       std::size_t r = 0;
       for (uint32_t v : roi)
         if (const uint32_t nv2 = renum(v); nv2 != kNoVertex) roi[r++] = nv2;
@@ -622,6 +629,10 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
     // One remesh pass around `at`: its work reported, the new vertices in the ROI and its faces
     // listed again.
     auto remesh_pass = [&](std::span<const uint32_t> at, const LocalRemeshParams& p) {
+      // One key per chain edge: where two chains run along one edge the embedding lists it
+      // twice, and a collapse that unlocks the edge once would leave it locked to a removed
+      // vertex (the update fuzz harness found it).
+      er.chain_edges.erase(std::unique(er.chain_edges.begin(), er.chain_edges.end()), er.chain_edges.end());
       const LocalRemeshStats rs = remesh_region(em, roi, er.chain, er.chain_edges, at, p, er.control_vertex);
       rep.remesh_splits += rs.splits;
       rep.remesh_flips += rs.flips;
