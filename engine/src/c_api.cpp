@@ -120,6 +120,20 @@ lode::UpdateParams to_params(const lode_update_params& c) {
   return p;
 }
 
+// A constructor's result: the model to *out on success, else the message into the caller's
+// buffer (truncated, NUL-terminated).
+int hand_over(int status, lode_model* made, lode_model** out, const std::string& message, char* error,
+              std::size_t error_size) {
+  if (status == LODE_OK) {
+    *out = made;
+  } else if (error && error_size > 0) {
+    const std::size_t n = std::min(message.size(), error_size - 1);
+    std::memcpy(error, message.data(), n);
+    error[n] = '\0';
+  }
+  return status;
+}
+
 bool raised(const int* flag) { return flag && __atomic_load_n(flag, __ATOMIC_ACQUIRE) != 0; }
 
 }  // namespace
@@ -176,14 +190,7 @@ int lode_model_create_ex(const double* xyz, size_t nv, const uint32_t* tri, size
     handle->model = std::make_unique<lode::Model>(make_mesh(xyz, nv, tri, nf));
     made = handle.release();
   });
-  if (status == LODE_OK) {
-    *out = made;
-  } else if (error && error_size > 0) {
-    const std::size_t n = std::min(message.size(), error_size - 1);
-    std::memcpy(error, message.data(), n);
-    error[n] = '\0';
-  }
-  return status;
+  return hand_over(status, made, out, message, error, error_size);
 }
 
 int lode_model_create_from_file(const char* path, const char* element, lode_model** out, char* error,
@@ -204,14 +211,7 @@ int lode_model_create_from_file(const char* path, const char* element, lode_mode
     handle->units = lode::io::length_unit_of(path);
     made = handle.release();
   });
-  if (status == LODE_OK) {
-    *out = made;
-  } else if (error && error_size > 0) {
-    const std::size_t n = std::min(message.size(), error_size - 1);
-    std::memcpy(error, message.data(), n);
-    error[n] = '\0';
-  }
-  return status;
+  return hand_over(status, made, out, message, error, error_size);
 }
 
 int lode_model_create(const double* xyz, size_t nv, const uint32_t* tri, size_t nf, lode_model** out) {
