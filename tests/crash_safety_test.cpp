@@ -120,21 +120,29 @@ KillTally kill_runs(int kills, uint64_t seed, const fs::path& dir, const std::st
                     const std::string& bytes_b, const Window& window) {
   KillTally t;
   std::mt19937_64 rng(seed);
-  // A quarter of the kills at a moment anywhere in a run; the rest at a moment after this run's
-  // temporary appears (seen with inotify, so a loaded machine does not shift them off the write):
-  // during the write, the rename, and the run's last moments after it.
+  // A quarter of the kills at a moment anywhere in a run, a quarter as soon as this run's rename
+  // is seen, the rest at a moment after this run's temporary appears (both seen with inotify,
+  // so a loaded machine, where the write may take ten times as long as it did alone, does not
+  // shift them off the write): during the write, the rename, and the run's last moments.
   std::uniform_real_distribution<double> anywhere(0.0, window.ended);
   std::uniform_real_distribution<double> into_write(0.0, 1.5 * (window.renamed - window.created) + 0.001);
   const int in = ::inotify_init1(IN_NONBLOCK | IN_CLOEXEC);
   if (in < 0) throw std::runtime_error("inotify_init1 failed");
-  ::inotify_add_watch(in, dir.c_str(), IN_CREATE);
+  ::inotify_add_watch(in, dir.c_str(), IN_CREATE | IN_MOVED_TO);
   const fs::path x = dir / out_name;
   bool holds_a = true;
   for (int k = 0; k < kills; ++k) {
-    const bool at_write = k % 4 != 0;
-    const double delay = at_write ? into_write(rng) : anywhere(rng);
-    const std::string where = "kill " + std::to_string(k) + (at_write ? " after the write began + " : " at ") +
+    const bool at_write = k % 4 != 0, after_rename = k % 4 == 1;
+    const double delay = after_rename ? 0.0 : at_write ? into_write(rng) : anywhere(rng);
+    const std::string where = "kill " + std::to_string(k) +
+                              (after_rename ? " after the rename + " : at_write ? " after the write began + " : " at ") +
                               std::to_string(delay) + " s in " + dir.string();
+    {
+      // Events of earlier runs (a rename just before a kill) must not stand for this run's.
+      alignas(inotify_event) char stale[4096];
+      while (::read(in, stale, sizeof stale) > 0) {
+      }
+    }
     const pid_t pid = spawn_lode(args(holds_a));
     if (at_write) {
       const std::string mine = out_name + ".tmp." + std::to_string(pid) + ".";
@@ -145,7 +153,8 @@ KillTally kill_runs(int kills, uint64_t seed, const fs::path& dir, const std::st
         for (ssize_t n; (n = ::read(in, buf, sizeof buf)) > 0;)
           for (ssize_t at = 0; at < n;) {
             const auto* e = reinterpret_cast<const inotify_event*>(buf + at);
-            if (e->len && std::string(e->name).rfind(mine, 0) == 0) seen = true;
+            if (e->len && !after_rename && (e->mask & IN_CREATE) && std::string(e->name).rfind(mine, 0) == 0) seen = true;
+            if (e->len && after_rename && (e->mask & IN_MOVED_TO) && e->name == out_name) seen = true;
             at += static_cast<ssize_t>(sizeof(inotify_event) + e->len);
           }
         siginfo_t info{};
