@@ -72,6 +72,7 @@ TEST(Soak, TwoHundredSectionEditsOfOneResidentModel) {
   GenerateParams body;
   body.triangles = 12000;
   Model model(generate_orebody(body));
+  const std::size_t start_faces = model.mesh().num_faces();
   std::mt19937_64 rng(27);
   std::uniform_real_distribution<double> at(0.15, 0.85), push(-3.0, 3.0);
   std::uniform_int_distribution<int> axis(0, 1);
@@ -142,12 +143,16 @@ TEST(Soak, TwoHundredSectionEditsOfOneResidentModel) {
           << "edit " << k << ": the whole mesh is not valid";
     }
   }
-  ASSERT_GT(seconds.size(), kEdits * 3u / 4) << refused << " of " << kEdits << " edits refused";
+  // Every one of these edits is feasible; and since an update may collapse away what earlier
+  // ones made, the model keeps about its density (each edit used to leave its chain's vertices:
+  // 12.6k -> 114k faces over 200 edits; now ~1.5x).
+  ASSERT_LE(refused, kEdits / 50) << refused << " of " << kEdits << " edits refused";
+  EXPECT_LE(model.mesh().num_faces(), 2 * start_faces) << "the model grew from " << start_faces << " faces";
   auto median = [](std::vector<double> v) {
     std::sort(v.begin(), v.end());
     return v[v.size() / 2];
   };
-  const std::size_t n = seconds.size(), q = n / 4;
+  const std::size_t n = seconds.size(), q = std::max<std::size_t>(n / 4, 1);
   std::cout << n << " edits applied, " << refused << " refused; median " << 1e3 * median(seconds) << " ms (first quarter "
             << 1e3 * median({seconds.begin(), seconds.begin() + q}) << ", last " << 1e3 * median({seconds.end() - q, seconds.end()})
             << "); RSS " << rss[q] << " MB after edit " << q << ", " << rss.back() << " MB at the end; "

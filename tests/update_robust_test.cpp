@@ -306,10 +306,68 @@ TEST(UpdateRobust, LineDoublingBackIsRefused) {
   }
 }
 
+// A resident model serving many edits of one part: the same short line pushed back and forth 1 m,
+// 400 times. Each update may collapse away what earlier ones made (their chain vertices, the
+// needles beside them), so every push applies, every result is valid and the part keeps its
+// density instead of every edit's vertices (before, the 60th push was refused and every one
+// after it); the vertices the model was built from keep their ids: those beyond the edits'
+// reach have the same id and bits at the end.
+TEST(UpdateRobust, ResidentModelDoesNotWear) {
+  const GenerateParams body{.seed = 1, .triangles = 500};
+  const Polylines all = generate_control_lines(body, {.offset = 2});
+  Polylines a, b;
+  a.begin_polyline(), b.begin_polyline();
+  const uint32_t s = all.start[4];
+  for (uint32_t i = 90; i < 110; i += 4) {
+    a.add_point(all.x[s + i], all.y[s + i], all.z[s + i]);
+    b.add_point(all.x[s + i], all.y[s + i], all.z[s + i] - 1.0);
+  }
+  const Mesh input = generate_orebody(body);
+  Model model(input);
+  UpdateParams p;
+  p.rings = 2;
+  std::size_t at_100 = 0;
+  for (int i = 0; i < 400; ++i) {
+    const Mesh before = model.mesh();
+    UpdateReport r;
+    ASSERT_NO_THROW(r = model.update(i % 2 == 0 ? a : b, p)) << "update " << i << " refused";
+    ASSERT_TRUE(r.output_valid) << "update " << i;
+    const Mesh& now = model.mesh();
+    ASSERT_GE(now.num_vertices(), input.num_vertices());
+    if (i == 100) at_100 = now.num_vertices();
+  }
+  const Mesh& end = model.mesh();
+  EXPECT_TRUE(check(end).valid);
+  EXPECT_LE(end.num_vertices(), at_100 + at_100 / 5) << "the part kept growing: " << at_100 << " vertices after 100 updates";
+  // Beyond the ROI's reach (rings + 1 of the input's longest edges from the line, with the
+  // push) every vertex of the input keeps its id and its bits: compactions renumber only what
+  // updates made.
+  double longest = 0;
+  for (std::size_t f = 0; f < input.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t u = input.tri[3 * f + k], w = input.tri[3 * f + (k + 1) % 3];
+      longest = std::max(longest, std::hypot(input.x[u] - input.x[w], input.y[u] - input.y[w], input.z[u] - input.z[w]));
+    }
+  const double reach = (p.rings + 1) * longest + 1.0;
+  std::size_t far = 0;
+  for (std::size_t v = 0; v < input.num_vertices(); ++v) {
+    double d = INFINITY;
+    for (uint32_t i = 0; i < a.num_points(); ++i) d = std::min(d, std::hypot(input.x[v] - a.x[i], input.y[v] - a.y[i], input.z[v] - a.z[i]));
+    if (d <= reach + 20.0) continue;  // 20 m: the line's points are 4 apart along it, ~20 m
+    ++far;
+    ASSERT_TRUE(end.x[v] == input.x[v] && end.y[v] == input.y[v] && end.z[v] == input.z[v]) << "vertex " << v;
+  }
+  EXPECT_GT(far, input.num_vertices() / 8);  // 49 of 218 here
+  std::cout << "400 updates applied; " << input.num_vertices() << " -> " << at_100 << " (after 100) -> " << end.num_vertices()
+            << " vertices\n";
+}
+
 // A resident model never keeps an invalid result: the same short line pushed back and forth
-// 1 m wears the part it crosses (each update leaves its chain's vertices there) until a push
-// would leave self-intersections; that update must be refused with the model bit for bit as it
-// was (positions and faces), and every update that is not refused must be valid.
+// 1 m, with the remesh's collapses off, wears the part it crosses (each update leaves its
+// chain's vertices there) until a push would leave self-intersections; that update must be
+// refused with the model bit for bit as it was (positions and faces), and every update that is
+// not refused must be valid. (With the collapses on, the default, an update may remove what
+// earlier ones made and the part does not wear: ResidentModelDoesNotWear.)
 TEST(UpdateRobust, ResidentModelRefusesAnInvalidResultAndIsUnchanged) {
   const GenerateParams body{.seed = 1, .triangles = 500};
   const Polylines all = generate_control_lines(body, {.offset = 2});
@@ -323,6 +381,7 @@ TEST(UpdateRobust, ResidentModelRefusesAnInvalidResultAndIsUnchanged) {
   Model model(generate_orebody(body));
   UpdateParams p;
   p.rings = 2;
+  p.remesh_collapse = false;
   std::size_t applied = 0, refused = 0;
   int first_refused = -1;
   for (int i = 0; i < 80; ++i) {

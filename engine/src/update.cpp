@@ -57,6 +57,11 @@ struct Model::Impl {
   IndexScratch target, ring;  // chain vertex -> its target; ROI ring distances
   IndexScratch certified;     // ROI vertex -> 1 when its fan is certified (the check skips its pairs)
   IndexScratch orig_at, orig_corner;  // the quality report's first positions and corner vertices
+  // The vertices the model was built from: ids below this. Those above were made by its updates;
+  // a later update may collapse one of them away and move the last vertex into its id, as it
+  // does with its own (a model serving thousands of edits of one part would otherwise keep
+  // every edit's vertices and wear into slivers). The model's own vertices keep their ids.
+  std::size_t original_vertices = 0;
   DeformScratch deform_scratch;
 };
 
@@ -187,6 +192,8 @@ Model::Model(Mesh mesh, bool one_shot) : impl_(std::make_unique<Impl>()) {
   if (mesh.num_faces() == 0) throw InvalidInput("mesh: no triangles");
   impl_->mesh = std::move(mesh);
   Impl& m = *impl_;
+  // A one-shot model (another pipeline's internal update) removes only what each update makes.
+  m.original_vertices = one_shot ? SIZE_MAX : m.mesh.num_vertices();
   // Headroom for the vertices and faces updates insert: growing a million-face mesh's arrays
   // inside an update would copy them all (tens of milliseconds), so it happens here once, and
   // first, while nothing else is allocated (the copy is the construction's memory peak).
@@ -590,7 +597,11 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
       std::vector<uint8_t> gone(er.chain.size(), 0);
       for (uint32_t u : rs.removed)
         if (const uint32_t k = md.target.get(u); k != IndexScratch::kNone) gone[k] = 1;
-      const auto first = static_cast<uint32_t>(journal.vertices);
+      // Ids from the lowest removed one up may change (a vertex an earlier update made, taken
+      // away by this one, gets one of this update's in its place); those below keep theirs.
+      // (The mesh may hold fewer vertices than at the start by now.)
+      auto first = static_cast<uint32_t>(std::min(journal.vertices, mesh.num_vertices()));
+      for (uint32_t u : rs.removed) first = std::min(first, u);
       const std::vector<uint32_t> remap = compact_vertices(em, rs.removed, first);
       auto renum = [&](uint32_t v) { return v < first ? v : v - first < remap.size() ? remap[v - first] : kNoVertex; };
       std::size_t n = 0;
@@ -654,8 +665,12 @@ void ModelAccess::apply(Model& model, const ControlPolylines& cl_in, const Updat
       // collapse there would have to keep them straight as well.
       rmp.collapse = params.remesh_collapse;
       rmp.first_new = static_cast<uint32_t>(journal.vertices);
+      // A resident model's earlier updates' vertices may go too, here only: before the solve
+      // every move is in the journal, so a slot reused by the compaction rolls back with it.
+      rmp.first_removable = static_cast<uint32_t>(std::min(md.original_vertices, journal.vertices));
       remesh_pass(focus, rmp);
       rmp.collapse = false;
+      rmp.first_removable = std::numeric_limits<uint32_t>::max();
     }
     journal_positions_pre = journal.position.size();
     clock.stage("remesh", 0.5);

@@ -2,8 +2,9 @@
 // et al. 1993, "Mesh optimization", restricted to interior manifold neighbourhoods), patching
 // opp, vcorner and edge_status locally through the journal, so a failed update still rolls back
 // bit for bit. The removed faces' slots are filled by the last faces (face ids are not stable
-// across an edit; vertex ids of the input are, which is why only appended vertices are ever
-// compacted away).
+// across an edit). Vertex ids of the input are: the caller chooses which vertices may go (an
+// update only those it made, and in a resident model those earlier updates made), and the
+// vertices moved into their slots are the last ones.
 #include <algorithm>
 #include <array>
 
@@ -123,6 +124,7 @@ std::vector<uint32_t> compact_vertices(EditMesh& m, std::vector<uint32_t> dead, 
   std::sort(dead.begin(), dead.end());
   dead.erase(std::unique(dead.begin(), dead.end()), dead.end());
   const auto n = static_cast<uint32_t>(m.num_vertices());
+  first = std::min(first, n);
   // origin[s - first]: the vertex (by its id before the call) now in slot s.
   std::vector<uint32_t> origin(n - first);
   for (uint32_t s = first; s < n; ++s) origin[s - first] = s;
@@ -133,9 +135,17 @@ std::vector<uint32_t> compact_vertices(EditMesh& m, std::vector<uint32_t> dead, 
     const auto last = static_cast<uint32_t>(m.num_vertices() - 1);
     if (d != last) {
       for_each_fan_corner(m.ct, last, [&](uint32_t c) { set_tri(m, c, d); });
-      m.x[d] = m.x[last], m.y[d] = m.y[last], m.z[d] = m.z[last];
-      m.ct.vcorner[d] = m.ct.vcorner[last];
+      // A slot of the input's (a vertex an earlier edit made, removed by this one) takes the
+      // last vertex: its old position and corner are journaled so roll_back restores them.
+      move_vertex(m, d, m.x[last], m.y[last], m.z[last]);
+      set_vcorner(m, d, m.ct.vcorner[last]);
       origin[d - first] = origin[last - first];
+    }
+    // A vertex of the input popped off the end: journaled like a moved one (roll_back grows
+    // the arrays back first).
+    if (m.journal && last < m.journal->vertices) {
+      m.journal->position.push_back({last, {m.x[last], m.y[last], m.z[last]}});
+      m.journal->vcorner.emplace_back(last, m.ct.vcorner[last]);
     }
     m.x.pop_back(), m.y.pop_back(), m.z.pop_back();
     m.ct.vcorner.pop_back();

@@ -91,7 +91,15 @@ class Remesher {
       if (p_.target_edge > 0)
         for (int k = 0; k < 3; ++k)
           if (norm(sub(pos(t[k]), pos(t[(k + 1) % 3]))) > 2.0 * std::min(p_.max_edge, p_.target_edge)) long_edge = true;
-      if ((near || !p_.focus_only) && (long_edge || shape_bad(t, near)))
+      // An edge of a vertex an earlier update made, shorter than half the target: that
+      // update's line left the mesh denser than this one needs (coarsen_pass).
+      bool short_made = false;
+      if (p_.first_removable < p_.first_new && p_.collapse && p_.target_edge > 0)
+        for (int k = 0; k < 3; ++k)
+          if ((made_before(t[k]) || made_before(t[(k + 1) % 3])) &&
+              norm(sub(pos(t[k]), pos(t[(k + 1) % 3]))) < p_.coarsen_ratio * p_.target_edge)
+            short_made = true;
+      if ((near || !p_.focus_only) && (long_edge || short_made || shape_bad(t, near)))
         for (uint32_t v : t)
           if (in_roi.get(v) != IndexScratch::kNone) seeds.push_back(v);
     };
@@ -162,6 +170,7 @@ class Remesher {
       if (bad_long.empty() && bad_shape.empty()) break;
       if (p_.split && p_.target_edge > 0 && !bad_long.empty()) split_pass(bad_long);
       if (p_.collapse && !bad_shape.empty()) collapse_pass(bad_shape);
+      if (p_.collapse && p_.first_removable < p_.first_new) coarsen_pass(faces);
       if (work() != before) {
         faces = region_faces();
         bad_long.clear(), bad_shape.clear();
@@ -196,6 +205,7 @@ class Remesher {
   std::vector<double> size_;  // the target edge length at each region vertex
   bool have_size_ = false;
   double min_start_ = 0;  // the smallest target at a locked vertex
+  std::size_t old_removed_ = 0, new_removed_ = 0;  // collapsed away: made before this edit, by it
   std::vector<double> rx_, ry_, rz_;  // the surface at the start, for projection
   std::vector<uint32_t> rtri_;
   std::unique_ptr<Scene> ref_;
@@ -402,6 +412,18 @@ class Remesher {
   // ---- collapses (new vertices only) ----
 
   bool on_chain(uint32_t v) const { return chain_.get(v) != IndexScratch::kNone; }
+  // Made by an earlier edit of a resident model (LocalRemeshParams::first_removable).
+  bool made_before(uint32_t v) const { return v >= p_.first_removable && v < p_.first_new; }
+  bool removable(uint32_t v) const { return v >= p_.first_new || made_before(v); }
+  // Every vertex removed below first_new takes one of this edit's vertices into its id at the
+  // compaction, so that the mesh never holds fewer vertices than when the edit began: at most
+  // as many of those go as this edit has made and kept. (Without this bound the soak's 1,000
+  // edits had 93 refused, with it none, at the same growth.)
+  bool within_budget() const {
+    if (!(p_.first_removable < p_.first_new)) return true;
+    const std::size_t alive_new = m_.num_vertices() - p_.first_new - new_removed_;
+    return old_removed_ + 1 <= alive_new;
+  }
 
   // No edge around v is sharper than the feature angle: moving v's faces onto a neighbour
   // cannot cut a crease or a corner off.
@@ -472,9 +494,11 @@ class Remesher {
   // Collapses u into w when that is allowed and raises the worst angle around them: u made by
   // this edit and not kept; a chain vertex only along its chain (w keeps its place) or into a
   // free smooth w, which moves onto u's place on the chain; a free u anywhere (w stays).
-  bool try_collapse(uint32_t u, uint32_t w) {
+  // `coarsen`: a short edge of a vertex an earlier edit made (coarsen_pass), which may also
+  // go when the worst angle stays above 25 degrees.
+  bool try_collapse(uint32_t u, uint32_t w, bool coarsen = false) {
     if (!in(u) || !in(w) || dead_[idx(u)] || dead_[idx(w)]) return false;
-    if (u < p_.first_new || keep_.get(u) != IndexScratch::kNone) return false;
+    if (!removable(u) || keep_.get(u) != IndexScratch::kNone || !within_budget()) return false;
     const bool uc = on_chain(u), wc = on_chain(w);
     std::vector<uint32_t> along;
     bool take_place = false;  // w moves onto u's place on the chain
@@ -520,10 +544,28 @@ class Remesher {
     visit(u, w, true);
     if (!ok) return false;
     visit(w, u, take_place);
+    // A coarsening collapse (Botsch & Kobbelt's) makes no edge longer than 4/3 of its target
+    // (so no split undoes it) and leaves no angle under 15 degrees that was not there: the
+    // flips and the relaxation after it shape the triangles.
+    constexpr double kCos15 = 0.9659258262890683;
+    if (coarsen && ok && !(after < before - 1e-12)) {
+      if (after > std::max(before, kCos15)) return false;
+      ensure_sizes();
+      std::vector<uint32_t> ring;
+      one_ring(m_.ct, m_.tri, u, ring);
+      for (uint32_t a : ring)
+        if (a != w && in(a) && norm(sub(pos(a), P)) > (4.0 / 3.0) * target(a, take_place ? u : w)) return false;
+      return finish_collapse(u, w, take_place, uc, along, P);
+    }
     if (!ok || !(after < before - 1e-12)) return false;
+    return finish_collapse(u, w, take_place, uc, along, P);
+  }
+
+  bool finish_collapse(uint32_t u, uint32_t w, bool take_place, bool uc, const std::vector<uint32_t>& along, const P3& P) {
     if (!collapse_edge(m_, u, w)) return false;
     if (take_place) move_vertex(m_, w, P[0], P[1], P[2]);
     ++st_.collapses;
+    ++(u < p_.first_new ? old_removed_ : new_removed_);
     dead_[idx(u)] = 1;
     st_.removed.push_back(u);
     if (uc) {
@@ -559,7 +601,7 @@ class Remesher {
       for (int k = 0; k < 3; ++k) len[k] = norm(sub(pos(t[k]), pos(t[(k + 1) % 3]))), longest = std::max(longest, len[k]);
       for (int k = 0; k < 3; ++k) {
         const uint32_t a = t[k], b = t[(k + 1) % 3];
-        if (len[k] < p_.collapse_ratio * longest && in(a) && in(b) && (a >= p_.first_new || b >= p_.first_new))
+        if (len[k] < p_.collapse_ratio * longest && in(a) && in(b) && (removable(a) || removable(b)))
           cand.push_back({mc, std::min(a, b), std::max(a, b)});
       }
     }
@@ -570,6 +612,38 @@ class Remesher {
       if (dead_[idx(c.a)] || dead_[idx(c.b)]) continue;
       // The later-made vertex goes first (it is the one the edit made).
       if (!try_collapse(c.b, c.a)) try_collapse(c.a, c.b);
+    }
+  }
+
+  // Edges of vertices earlier edits of a resident model made, shorter than coarsen_ratio of the
+  // target, shortest first: the vertex collapses into its neighbour (Botsch & Kobbelt's
+  // collapse of short edges, limited to those vertices), so a part edited again and again
+  // keeps about the density the target asks for instead of every edit's vertices.
+  void coarsen_pass(const std::vector<uint32_t>& faces) {
+    dead_.resize(region_.size(), 0);
+    ensure_sizes();
+    struct Cand {
+      double len;
+      uint32_t a, b;
+    };
+    std::vector<Cand> cand;
+    for (uint32_t f : faces)
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t a = m_.tri[3 * f + k], b = m_.tri[3 * f + (k + 1) % 3];
+        if (!in(a) || !in(b) || !(made_before(a) || made_before(b))) continue;
+        const double len = norm(sub(pos(a), pos(b)));
+        if (len < p_.coarsen_ratio * target(a, b)) cand.push_back({len, std::min(a, b), std::max(a, b)});
+      }
+    std::sort(cand.begin(), cand.end(), [](const Cand& x, const Cand& y) {
+      return x.len != y.len ? x.len < y.len : std::tie(x.a, x.b) < std::tie(y.a, y.b);
+    });
+    cand.erase(std::unique(cand.begin(), cand.end(), [](const Cand& x, const Cand& y) { return x.a == y.a && x.b == y.b; }),
+               cand.end());
+    for (const Cand& c : cand) {
+      if (dead_[idx(c.a)] || dead_[idx(c.b)]) continue;
+      // The earlier edit's vertex first; the other way when it is removable too.
+      const uint32_t u = made_before(c.a) ? c.a : c.b, w = u == c.a ? c.b : c.a;
+      if (!try_collapse(u, w, true)) try_collapse(w, u, true);
     }
   }
 

@@ -11,7 +11,8 @@
 // locked edges (the chains) are never split or flipped, so every constraint the embedding laid
 // survives, and everything outside the region keeps its bits and its faces. Collapses (when
 // asked) remove only vertices the edit itself made, so the input's vertex ids stay stable; other
-// short edges with a free end are lengthened by the relaxation instead. The target length grows away from the locked vertices (geodesic
+// short edges with a free end are lengthened by the relaxation instead (in a resident model,
+// vertices its earlier edits made may be collapsed too: LocalRemeshParams::made). The target length grows away from the locked vertices (geodesic
 // distance along edges), from `target_edge` at them to `max_edge`, so a dense control line on
 // a coarse mesh refines a band around it, not the whole region. Every change goes through the
 // EditMesh journal. Deterministic: edges and vertices are visited in a fixed order.
@@ -61,6 +62,14 @@ struct LocalRemeshParams {
   /// and tilts none of them more than collapse_tilt_deg.
   bool collapse = false;
   uint32_t first_new = std::numeric_limits<uint32_t>::max();
+  /// In a resident model, the vertices with ids from here up to first_new were made by its
+  /// earlier edits (the model's own vertices come first and are never removed). With
+  /// `collapse`, those may be removed as well as this edit's, and their edges shorter than
+  /// coarsen_ratio of the target are collapsed where the worst angle stays above 25 degrees or
+  /// improves: a part edited again and again keeps the density the target asks for instead of
+  /// every edit's vertices. The compaction then moves the last vertices into the freed ids.
+  uint32_t first_removable = std::numeric_limits<uint32_t>::max();
+  double coarsen_ratio = 0.8;
   double collapse_ratio = 0.6;
   double collapse_tilt_deg = 20;
   /// Slide chain vertices (not in `keep`, on one chain; input vertices the chain passes through

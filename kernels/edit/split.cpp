@@ -258,8 +258,13 @@ void roll_back(EditMesh& m, EditJournal& j) {
     m.ct.opp.resize(3 * j.faces);
     m.ct.edge_status.resize(3 * j.faces);
   }
-  // Moves of appended vertices need no undo (they are truncated away), and after a compaction
-  // their ids may lie past the end.
+  // A compaction may have popped vertices below the journal's starting count (their entries
+  // are journaled): the arrays grow back first. Moves of appended vertices need no undo (they
+  // are truncated away), and after a compaction their ids may lie past the end.
+  if (m.x.size() < j.vertices) {
+    m.x.resize(j.vertices), m.y.resize(j.vertices), m.z.resize(j.vertices);
+    m.ct.vcorner.resize(j.vertices, kNoCorner);
+  }
   for (auto it = j.position.rbegin(); it != j.position.rend(); ++it)
     if (it->first < j.vertices) m.x[it->first] = it->second[0], m.y[it->first] = it->second[1], m.z[it->first] = it->second[2];
   for (auto it = j.tri.rbegin(); it != j.tri.rend(); ++it) m.tri[it->first] = it->second;

@@ -69,12 +69,11 @@ def test_thousand_updates_without_memory_growth_and_roi_locality(tiny):
           f"(+{growth / 2**10:.0f} KiB); mesh {warm_vertices} -> {sizes[-1]} vertices; {refused} refused, "
           f"{flawed} with defects in the ROI")
     # A resident model never keeps a result that is not valid: such an update is refused (the
-    # model unchanged, checked above). The same part pushed back and forth 1 m wears it: each
-    # update leaves its chain's vertices, and after some updates every further push is refused
-    # (a known limit of the update, see docs/robust-update.md; how soon depends on the remesh:
-    # after 60 updates since ba97866, about 500 before); the refused ones run the whole update
-    # too, so their memory is measured as well.
+    # model unchanged, checked above). The same part pushed back and forth 1 m used to wear it
+    # (each update left its chain's vertices; after 60 updates every push was refused): since
+    # an update may collapse away what earlier ones made (LocalRemeshParams::first_removable),
+    # the part keeps its density and every push applies.
     assert flawed == 0
-    assert 1000 - refused >= 50, f"only {1000 - refused} updates applied"
+    assert refused <= 10, f"{refused} of 1000 updates refused: the part wears"
     assert sizes[-1] == warm_vertices, "the mesh kept growing: the test would measure that, not a leak"
     assert growth < 1 << 20, f"RSS grew by {growth} bytes over 900 updates"
