@@ -12,6 +12,8 @@ Usage: bench_plots.py [DIR]   (default build/bench; PNGs go to DIR/plots)
   roi_scaling.png         the ROI sweeps at the fixed 1M model (resident update, deformation
                           kernel): time against ROI vertices, threads 1 and 2, with stages
   summary.csv             every benchmark row: file, threads, name, argument, ms, counters
+  soak.png                when DIR/soak.csv is there (scripts/soak.py): time, RSS and faces per
+                          edit of the long soak of one resident model
 
 Needs Debian's python3-matplotlib (scripts/bench.sh installs it).
 """
@@ -192,6 +194,41 @@ def plot_roi(rows, out):
     return path
 
 
+def plot_soak(directory, out):
+    """The long soak's curve (scripts/soak.py writes soak.csv: edit, seconds, faces, rss_mb)."""
+    path = os.path.join(directory, "soak.csv")
+    if not os.path.exists(path):
+        return None
+    edit, ms, faces, rss = [], [], [], []
+    with open(path) as f:
+        for row in csv.DictReader(f):
+            edit.append(int(row["edit"]))
+            ms.append(1e3 * float(row["seconds"]))
+            faces.append(int(row["faces"]))
+            rss.append(float(row["rss_mb"]))
+    if not edit:
+        return None
+    fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+    axes[0].plot(edit, ms, ",", alpha=0.5)
+    # A running median over 100 edits: the trend under the per-edit scatter.
+    w = 100
+    med = [sorted(ms[max(0, i - w):i + 1])[len(ms[max(0, i - w):i + 1]) // 2] for i in range(len(ms))]
+    axes[0].plot(edit, med, "-", color="black", linewidth=1, label="median of the last 100")
+    axes[0].set_ylabel("ms per edit")
+    axes[0].legend(loc="upper left")
+    axes[1].plot(edit, rss, "-")
+    axes[1].set_ylabel("RSS (MB)")
+    axes[2].plot(edit, faces, "-")
+    axes[2].set_ylabel("faces")
+    axes[2].set_xlabel("edit")
+    fig.suptitle("Soak: one resident model, successive section edits")
+    fig.tight_layout()
+    png = os.path.join(out, "soak.png")
+    fig.savefig(png, dpi=110)
+    plt.close(fig)
+    return png
+
+
 def write_csv(rows, path):
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
@@ -206,13 +243,15 @@ def main():
     out = os.path.join(directory, "plots")
     os.makedirs(out, exist_ok=True)
     rows = load(directory)
-    if not rows:
-        print(f"bench_plots: no benchmark JSON in {directory}", file=sys.stderr)
+    made = [plot_soak(directory, out)]
+    if not rows and not made[0]:
+        print(f"bench_plots: no benchmark JSON (nor soak.csv) in {directory}", file=sys.stderr)
         return 1
-    fams = size_families(rows)
-    made = [plot_pipelines(fams, out, True), plot_pipelines(fams, out, False), plot_roi(rows, out)]
-    made += plot_stages({k: v for k, v in fams.items() if k[0] in SCALING}, out)
-    write_csv(rows, os.path.join(directory, "summary.csv"))
+    if rows:
+        fams = size_families(rows)
+        made += [plot_pipelines(fams, out, True), plot_pipelines(fams, out, False), plot_roi(rows, out)]
+        made += plot_stages({k: v for k, v in fams.items() if k[0] in SCALING}, out)
+        write_csv(rows, os.path.join(directory, "summary.csv"))
     made = [p for p in made if p]
     for p in made:
         print(f"bench_plots: wrote {p}")
