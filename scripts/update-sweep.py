@@ -15,10 +15,17 @@ with an output that fails a check.
   scripts/update-sweep.py [--lode build/release/lode] [--mesh M] [--no-repair]
                           [--axes xyz] [--fractions 0.1:0.9:0.05] [--offsets -15,10,25] [--step 15]
                           [--jobs N] [--min-pass 0.97] [--keep DIR] [-- extra update options]
+                          [--oblique N [--seed S]]
+
+--oblique N adds N sections on planes of random orientation (uniform on the sphere) through
+random points in the middle 60% of the box, each with every offset: real sections are seldom
+on the axes.
 """
 import argparse
 import concurrent.futures
 import json
+import math
+import random
 import os
 import pathlib
 import struct
@@ -69,11 +76,18 @@ def run(cmd):
 
 
 def one_edit(args, mesh, axis, frac, offset, work, extra):
-    tag = f"{axis}{frac:.2f}{'+' if offset >= 0 else ''}{offset:g}"
+    """axis: x, y or z (frac: where along it), or a plane (px, py, pz, nx, ny, nz) with frac its
+    number."""
+    if isinstance(axis, tuple):
+        tag = f"p{int(frac):03d}{'+' if offset >= 0 else ''}{offset:g}"
+        where = ["--plane", ",".join(f"{v:.9g}" for v in axis)]
+    else:
+        tag = f"{axis}{frac:.2f}{'+' if offset >= 0 else ''}{offset:g}"
+        where = ["--axis", axis, "--at", f"{frac:.4f}"]
     lines = work / f"{tag}.csv"
     out = work / f"{tag}.ply"
     rep = work / f"{tag}.json"
-    r = run([args.lode, "section", "--mesh", str(mesh), "--axis", axis, "--at", f"{frac:.4f}", "--offset", str(offset),
+    r = run([args.lode, "section", "--mesh", str(mesh)] + where + ["--offset", str(offset),
              "--step", str(args.step), "--out", str(lines), "--quiet"])
     if r.returncode != 0:
         return tag, "no-section", r.stderr.strip().splitlines()[-1:] or [""]
@@ -138,6 +152,8 @@ def main():
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--min-pass", type=float, default=0.97)
     ap.add_argument("--keep", default="", help="keep the edits and outputs in this folder")
+    ap.add_argument("--oblique", type=int, default=0, help="also N sections on planes of random orientation")
+    ap.add_argument("--seed", type=int, default=23, help="for --oblique")
     ap.add_argument("extra", nargs="*", help="options passed to every lode update (after --)")
     args = ap.parse_args()
     lo, hi, st = (float(v) for v in args.fractions.split(":"))
@@ -162,7 +178,18 @@ def main():
     if c.returncode != 0:
         print(f"the prepared mesh is not valid: {c.stderr.strip()}", file=sys.stderr)
         return 2
-    jobs = [(a, f, o) for a in args.axes for f in fracs for o in offsets]
+    jobs = [(a, f, o) for a in args.axes for f in fracs for o in offsets] if args.axes else []
+    if args.oblique > 0:
+        pts = [struct.unpack("<ddd", v) for v in read_ply(mesh)[0]]
+        lo3 = [min(p[d] for p in pts) for d in range(3)]
+        hi3 = [max(p[d] for p in pts) for d in range(3)]
+        rng = random.Random(args.seed)
+        for k in range(args.oblique):
+            c = [lo3[d] + (0.2 + 0.6 * rng.random()) * (hi3[d] - lo3[d]) for d in range(3)]
+            z = 2 * rng.random() - 1
+            t = 2 * math.pi * rng.random()
+            n = [math.sqrt(1 - z * z) * math.cos(t), math.sqrt(1 - z * z) * math.sin(t), z]
+            jobs += [(tuple(c + n), k, o) for o in offsets]
     rows = []
     with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, args.jobs)) as ex:
         futs = [ex.submit(one_edit, args, mesh, a, f, o, work, args.extra) for a, f, o in jobs]
