@@ -120,6 +120,33 @@ TEST_F(Cancel, SigtermInsideLongKernelsEndsTheCommandAtOnce) {
   std::cout << "SIGTERM to exit, " << kFaces << "-face lens:\n" << figures;
 }
 
+// The readers poll ReadOptions::cancel while they parse (every 65,536 lines or binary records):
+// with the flag raised, reading the 400k-face lens as text OBJ (600k lines), binary PLY and
+// binary STL stops with Cancelled naming the file and where it stopped; with it lowered the same
+// reads give the mesh. (Before, a read ran to its end whatever the flag: seconds at 10M faces.)
+TEST_F(Cancel, ReadersStopInsideTheParse) {
+  const fs::path stl = *tmp_ / "m.stl";
+  io::write_mesh(*mesh_, stl);
+  for (const fs::path& file : {*tmp_ / "m.obj", *tmp_ / "m.ply", stl}) {
+    std::atomic<bool> cancel{true};
+    io::ReadOptions o;
+    o.cancel = &cancel;
+    try {
+      (void)io::read_mesh(file, o);
+      ADD_FAILURE() << file << ": read whole with the cancel flag raised";
+    } catch (const Cancelled& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("interrupted while reading " + file.string()), std::string::npos) << what;
+      EXPECT_TRUE(what.find("(at line 65536)") != std::string::npos || what.find("(at face 65536)") != std::string::npos ||
+                  what.find("(at facet 65536)") != std::string::npos)
+          << what;
+    }
+    cancel.store(false);
+    EXPECT_EQ(io::read_mesh(file, o).num_faces(), mesh_->num_faces()) << file;
+  }
+  fs::remove(stl);
+}
+
 // In the library: the progress callback raises the cancel flag at the first report from inside
 // the stage's kernel; the pipeline must throw Cancelled soon after.
 TEST_F(Cancel, RunControlStopsThePipelineInsideTheKernel) {

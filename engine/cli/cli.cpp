@@ -116,11 +116,12 @@ namespace {
 template <class Read>
 auto read_input(const std::string& path, Common& common, Read read) {
   if (!common.picker) common.picker.emplace(common.elements);
+  common.picker->set_cancel(common.control.cancel);
   if (common.control.progress) common.control.progress("read " + std::filesystem::path(path).filename().string(), 0.0);
   std::vector<std::string> warnings;
   auto value = read(*common.picker, &warnings);
-  // The readers do not poll the flag: a signal during a long read is honoured as it ends (so a
-  // command without a pipeline, convert, stops too).
+  // The readers poll the flag while they parse; a signal in the read's last lines is honoured
+  // here (so a command without a pipeline, convert, stops too).
   if (common.control.cancel && common.control.cancel->load()) throw Cancelled("interrupted while reading " + path);
   for (const std::string& w : warnings) say(common, "warning: " + w);
   if (common.file_units.empty()) common.file_units = io::length_unit_of(path);

@@ -19,6 +19,10 @@ void fail_byte(const std::string& name, std::size_t offset, const std::string& w
 
 void fail_file(const std::string& name, const std::string& what) { throw InvalidInput(name + ": " + what); }
 
+void cancelled_at(const std::string& name, const char* unit, std::size_t where) {
+  throw Cancelled("interrupted while reading " + name + " (at " + unit + " " + std::to_string(where) + ")");
+}
+
 std::string quote(std::string_view text) {
   constexpr std::size_t max_shown = 40;
   std::string out = "'";

@@ -61,6 +61,7 @@ Mesh ElementPicker::read_mesh(const std::filesystem::path& path, std::vector<std
     throw InvalidInput(path.string() + ": --element names " + std::to_string(picked.size()) + " surfaces (" +
                        detail::quote(picked[0]) + ", " + detail::quote(picked[1]) + "); a mesh input reads one");
   ReadOptions o;
+  o.cancel = cancel_;
   o.warnings = warnings;
   if (!picked.empty()) o.element = picked[0];
   return io::read_mesh(path, o);
@@ -69,6 +70,7 @@ Mesh ElementPicker::read_mesh(const std::filesystem::path& path, std::vector<std
 Polylines ElementPicker::read_polylines(const std::filesystem::path& path, std::vector<std::string>* warnings) {
   const std::vector<std::string> picked = pick(path, Kind::line_set);
   ReadOptions o;
+  o.cancel = cancel_;
   o.warnings = warnings;
   if (picked.empty()) return io::read_polylines(path, o);
   Polylines all;
@@ -87,6 +89,7 @@ Polylines ElementPicker::read_polylines(const std::filesystem::path& path, std::
 PointSet ElementPicker::read_points(const std::filesystem::path& path, std::vector<std::string>* warnings) {
   const std::vector<std::string> picked = pick(path, Kind::point_set);
   ReadOptions o;
+  o.cancel = cancel_;
   o.warnings = warnings;
   if (picked.empty()) return io::read_points(path, o);
   PointSet all;

@@ -161,6 +161,7 @@ Polylines read_polylines_bytes(std::string_view bytes, Format format, const std:
 }
 
 Mesh read_mesh_bytes(std::string_view bytes, Format format, const std::string& name, const ReadOptions& options) {
+  const detail::ReadCancelScope cancel(options.cancel);
   if (bytes.empty()) detail::fail_file(name, "empty file");
   Mesh mesh;
   switch (format) {
@@ -190,6 +191,7 @@ Mesh read_mesh_bytes(std::string_view bytes, Format format, const std::string& n
 
 Polylines read_polylines_bytes(std::string_view bytes, Format format, const std::string& name,
                                const ReadOptions& options) {
+  const detail::ReadCancelScope cancel(options.cancel);
   if (bytes.empty()) detail::fail_file(name, "empty file");
   Polylines lines;
   switch (format) {
@@ -233,12 +235,14 @@ Mesh read_mesh(const std::filesystem::path& path) { return read_mesh_as(path, fo
 Polylines read_polylines(const std::filesystem::path& path) { return read_polylines_as(path, format_of(path)); }
 
 Mesh read_mesh(const std::filesystem::path& path, const ReadOptions& options) {
+  const detail::ReadCancelScope cancel(options.cancel);
   const Format format = format_of(path);
   if (format == Format::dtm) return read_dtm_file(path);
   return read_mesh_bytes(detail::read_file_bytes(path).view(), format, path.string(), options);
 }
 
 Polylines read_polylines(const std::filesystem::path& path, const ReadOptions& options) {
+  const detail::ReadCancelScope cancel(options.cancel);
   return read_polylines_bytes(detail::read_file_bytes(path).view(), format_of(path), path.string(), options);
 }
 

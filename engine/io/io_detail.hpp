@@ -3,6 +3,7 @@
 // shared by the readers and writers (number formatting, unaligned endian-aware loads/stores).
 #pragma once
 
+#include <atomic>
 #include <bit>
 #include <cstddef>
 #include <cstdint>
@@ -25,6 +26,34 @@ namespace lode::io::detail {
 [[noreturn]] void fail_byte(const std::string& name, std::size_t offset, const std::string& what);
 /// Throws InvalidInput "name: what" (problems of the whole file, such as "no triangles").
 [[noreturn]] void fail_file(const std::string& name, const std::string& what);
+
+// ---- cancellation: the read's RunControl flag, polled by the parsers ----
+
+/// The cancel flag of the read running on this thread (ReadOptions::cancel), or null. A
+/// thread-local, set for the length of a read by ReadCancelScope, so the per-format parsers poll
+/// it without taking it as an argument.
+inline thread_local const std::atomic<bool>* read_cancel = nullptr;
+
+/// Throws lode::Cancelled "interrupted while reading name (at unit N)".
+[[noreturn]] void cancelled_at(const std::string& name, const char* unit, std::size_t where);
+
+/// Polled every so many lines or records: one relaxed load when a flag is set.
+inline void poll_cancel(const std::string& name, const char* unit, std::size_t where) {
+  if (read_cancel != nullptr && read_cancel->load(std::memory_order_relaxed)) [[unlikely]] cancelled_at(name, unit, where);
+}
+
+class ReadCancelScope {
+ public:
+  explicit ReadCancelScope(const std::atomic<bool>* cancel) noexcept : previous_(read_cancel) {
+    if (cancel != nullptr) read_cancel = cancel;
+  }
+  ~ReadCancelScope() { read_cancel = previous_; }
+  ReadCancelScope(const ReadCancelScope&) = delete;
+  ReadCancelScope& operator=(const ReadCancelScope&) = delete;
+
+ private:
+  const std::atomic<bool>* previous_;
+};
 
 /// `text` in single quotes for a message: at most 40 characters, unprintable bytes as \xNN, so a
 /// garbage file cannot produce a huge or binary message.

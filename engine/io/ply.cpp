@@ -374,6 +374,7 @@ class BinaryBody {
 
     const bool only_list = element.properties.size() == 1;
     for (uint64_t f = 0; f < element.count; ++f) {
+      if ((f & 0xFFFF) == 0xFFFF) [[unlikely]] poll_cancel(name_, "face", f + 1);
       if (!only_list) {
         // Properties before the list (rare: most files have the list alone or first).
         for (std::size_t i = 0; i < layout.indices; ++i) skip_property(element.properties[i]);

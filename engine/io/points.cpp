@@ -87,6 +87,7 @@ PointSet read_points_bytes(std::string_view bytes, bool obj, const std::string& 
 PointSet read_points(const std::filesystem::path& path) { return read_points(path, ReadOptions{}); }
 
 PointSet read_points(const std::filesystem::path& path, const ReadOptions& options) {
+  const detail::ReadCancelScope cancel(options.cancel);
   const detail::FileBytes bytes = detail::read_file_bytes(path);
   if (lower_ext_is(path, ".omf")) {
     // Every PointSet element of the project in order, or the one named (no normals).

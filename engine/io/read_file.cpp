@@ -88,7 +88,10 @@ FileBytes read_file_bytes(const std::filesystem::path& path) {
 
   std::size_t done = 0;
   while (done < size) {
-    const ssize_t got = ::read(file.fd, bytes.data_ + done, size - done);
+    // 64 MB at a time, the read's cancel flag polled between them (a 10M-face text file is
+    // about 1 GB: seconds from a slow disk).
+    if (done > 0) poll_cancel(path.string(), "byte", done);
+    const ssize_t got = ::read(file.fd, bytes.data_ + done, std::min<std::size_t>(size - done, std::size_t{64} << 20));
     if (got < 0) {
       if (errno == EINTR) continue;
       fail_io(path, std::strerror(errno));

@@ -117,6 +117,7 @@ Mesh read_binary(std::string_view bytes, const std::string& name) {
   constexpr uint32_t ahead = 8;  // facets between a prefetch and its use
   const char* facet = bytes.data() + header_bytes;
   for (uint32_t f = 0; f < count; ++f, facet += facet_bytes) {
+    if ((f & 0xFFFF) == 0xFFFF) [[unlikely]] poll_cancel(name, "facet", f + 1);
     if (f + ahead < count) {
       const char* later = facet + ahead * facet_bytes + 12;
       for (int k = 0; k < 3; ++k, later += 12) {

@@ -74,12 +74,13 @@ TextScanner::TextScanner(std::string_view text, const std::string& name) noexcep
   if (text.size() >= 3 && text.substr(0, 3) == "\xEF\xBB\xBF") p_ += 3;
 }
 
-void TextScanner::next_line() noexcept {
+void TextScanner::next_line() {
   while (p_ != end_ && !is_eol(*p_)) ++p_;
   if (p_ == end_) return;
   if (*p_ == '\r' && p_ + 1 != end_ && p_[1] == '\n') ++p_;
   ++p_;
   ++line_;
+  if ((line_ & 0xFFFF) == 0) [[unlikely]] poll_cancel(name_, "line", line_);
 }
 
 bool TextScanner::rest_is_empty(char comment) noexcept {
@@ -87,7 +88,7 @@ bool TextScanner::rest_is_empty(char comment) noexcept {
   return at_eol() || (comment != '\0' && *p_ == comment);
 }
 
-bool TextScanner::next_content_line(char comment) noexcept {
+bool TextScanner::next_content_line(char comment) {
   while (p_ != end_) {
     if (!rest_is_empty(comment)) return true;
     next_line();
@@ -102,7 +103,7 @@ std::string_view TextScanner::word() noexcept {
   return {start, static_cast<std::size_t>(p_ - start)};
 }
 
-std::string_view TextScanner::token() noexcept {
+std::string_view TextScanner::token() {
   for (;;) {
     skip_blanks();
     if (p_ == end_ || !is_eol(*p_)) break;

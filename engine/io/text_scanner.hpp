@@ -52,20 +52,21 @@ class TextScanner {
     while (p_ != end_ && is_blank(*p_)) ++p_;
   }
   /// Moves past the rest of this line and its line break (\n, \r\n or a lone \r).
-  void next_line() noexcept;
+  /// Polls the read's cancel flag every 65,536 lines (ReadOptions::cancel): may throw Cancelled.
+  void next_line();
   /// Skips blanks; true when the line has nothing more, or only a comment starting with
   /// `comment` (pass '\0' for formats without comments).
   [[nodiscard]] bool rest_is_empty(char comment) noexcept;
   /// Moves to the start of the next line with content: skips blank lines and lines whose first
   /// non-blank character is `comment`. Leaves the position at that first character. False at end.
-  bool next_content_line(char comment) noexcept;
+  bool next_content_line(char comment);
 
   /// The next run of characters up to a blank or line break, after skipping blanks on this line.
   /// Empty at the end of the line.
   std::string_view word() noexcept;
   /// The next word, crossing line breaks (for token-based formats: ASCII PLY and STL).
   /// Empty only at the end of the text.
-  std::string_view token() noexcept;
+  std::string_view token();
 
   /// Reads a number after optional blanks on this line; it must end at a blank, a line break,
   /// `stop` or the end of the text. Throws InvalidInput naming the line (and `what`) when there

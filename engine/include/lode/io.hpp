@@ -6,6 +6,7 @@
 // target and renames it, so a failure never leaves a partial output.
 #pragma once
 
+#include <atomic>
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -65,6 +66,10 @@ struct ReadOptions {
   /// When set, receives one line per thing the read skipped (OMF elements of kinds Lode does not
   /// use, attributes, textures). The library never prints: the caller shows them.
   std::vector<std::string>* warnings = nullptr;
+  /// When set, polled while the file is read and parsed (every 64 MB read, every 65,536 lines
+  /// or binary records): once raised, the read stops with lode::Cancelled naming the file and
+  /// where it was, so a signal is honoured within a fraction of a second even in a 10M-face file.
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 /// `--element NAME` of a command with several inputs (lode, lode batch): every OMF input reads
@@ -86,6 +91,8 @@ class ElementPicker {
   /// pick a line set and no surface of it, or, without names, when it holds line sets but no
   /// surface.
   [[nodiscard]] bool holds_only_polylines(const std::filesystem::path& path) const;
+  /// Every read through the picker polls this flag (ReadOptions::cancel).
+  void set_cancel(const std::atomic<bool>* cancel) noexcept { cancel_ = cancel; }
 
  private:
   enum class Kind { surface, line_set, point_set };
@@ -93,6 +100,7 @@ class ElementPicker {
   std::vector<std::string> pick(const std::filesystem::path& path, Kind kind, std::size_t* of_kind = nullptr);
   std::vector<std::string> names_;
   std::vector<bool> used_;
+  const std::atomic<bool>* cancel_ = nullptr;
   std::vector<std::string> held_;  ///< per OMF input: "file: surfaces 'a'; line sets 'b'; point sets none"
 };
 
