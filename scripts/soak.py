@@ -43,7 +43,7 @@ def main():
         m = LINE.match(line.strip())
         if m:
             rows.append((int(m[1]), float(m[2]), int(m[3]), float(m[4])))
-        elif "edits applied" in line or "Failure" in line or "FAILED" in line:
+        elif any(k in line for k in ("edits applied", "Failure", "FAILED", "exception", "Expected", "edit ")):
             print(line)
     os.makedirs(a.dir, exist_ok=True)
     path = os.path.join(a.dir, "soak.csv")

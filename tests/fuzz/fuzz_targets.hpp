@@ -58,12 +58,16 @@ inline void expect(bool ok, const char* what) {
 
 // ---- output checks: what every reader promises about what it returns ----
 
+// Structurally sound, every coordinate finite. Not validate_mesh: it also refuses magnitudes
+// above 1e15, which the pipelines refuse (their computation would overflow) but a reader may
+// return (a file is read as it is; `lode convert` of such a file is fine).
 inline void expect_valid_mesh(const Mesh& m) {
-  try {
-    validate_mesh(m, "reader output");
-  } catch (const Error& e) {
-    throw Violation(std::string("a reader returned a mesh that validate_mesh refuses: ") + e.what());
-  }
+  const std::size_t n = m.x.size();
+  expect(m.y.size() == n && m.z.size() == n, "mesh: x, y, z sizes differ");
+  expect(m.tri.size() % 3 == 0, "mesh: face array not a multiple of 3");
+  for (std::size_t i = 0; i < n; ++i)
+    expect(std::isfinite(m.x[i]) && std::isfinite(m.y[i]) && std::isfinite(m.z[i]), "mesh: non-finite vertex");
+  for (uint32_t v : m.tri) expect(v < n, "mesh: face refers to a vertex past the end");
 }
 
 inline void expect_valid_polylines(const Polylines& p) {
