@@ -114,6 +114,75 @@ TEST(SectionOffset, ShortSegmentAtACornerPushedInLeavesNoSpike) {
   EXPECT_EQ(gone.num_polylines(), 0u);
 }
 
+// A small loop (a section through a bump a few decimetres wide) pushed in by metres: its moved
+// segments can all keep their directions while the loop comes out turned inside out, wider than
+// it was (a 0.55 m loop of a worn soak model came out 7.5 m across and the update refused the
+// line); it vanishes instead, and the report says so.
+TEST(SectionOffset, SmallLoopPushedInFarVanishesRatherThanTurnInsideOut) {
+  kernels::Plane pl;
+  pl.point = {500000, 7000000, 250};
+  pl.normal = {0, 0, 1};
+  pl.axis = 2;
+  {
+    // The loop of the worn soak model (x, z in the plane y = 6999972.17, the repeated last point
+    // left out): 16 m long and thin. Pushed in by 2.66 m it came out turned inside out, 2.2 m
+    // across, and the update refused the line ("turns straight back on itself").
+    const double xz[][2] = {
+      {499433.7694399272, 249.57441496300538}, {499434.36628376617, 248.91615778154897},
+      {499435.03426776076, 247.9330561681533}, {499434.99113440426, 245.97213057730474},
+      {499436.11980171024, 245.12608851139976}, {499434.3239028642, 245.1531991403249},
+      {499433.4324227687, 245.40784129213253}, {499432.7261755597, 245.43662044261654},
+      {499431.87137189525, 245.51621731436646}, {499431.7374639152, 245.53116541041783},
+      {499429.7987393805, 245.68742060155807}, {499428.30906903767, 245.73794975250794},
+      {499427.313405574, 245.83048665652728}, {499426.1544680389, 246.08047590700133},
+      {499424.26909527683, 246.06249460972447}, {499423.56160849833, 246.1499719588095},
+      {499423.4019167261, 246.11541466786778}, {499423.30848287366, 246.11819598182157},
+      {499423.1983628475, 246.15897290837168}, {499422.49131182116, 246.56439396488216},
+      {499421.9183372163, 246.91128758890437}, {499421.6019124863, 247.06624858233184},
+      {499421.54222454596, 247.10936798587136}, {499420.6202090748, 247.7297342035203},
+      {499420.39098820474, 247.92684986289473}, {499420.35281329753, 248.01349996265478},
+      {499420.40550471446, 248.19426169579032}, {499420.9849113874, 248.61101608973624},
+      {499421.2331510492, 248.27078649453955}, {499421.96989385085, 248.41391469292677},
+      {499424.1621671686, 248.73930195923867}, {499424.8154947697, 248.80104181648127},
+      {499425.3468578541, 248.94032616556538}, {499424.9420625574, 249.1612096418903},
+      {499425.3275715506, 249.19672292426526}, {499426.8193308112, 250.75153087518876},
+      {499426.7461909266, 250.87989387764281}, {499426.86191396357, 250.89300693090127},
+      {499426.9006486253, 250.93439898467093}, {499426.9286065809, 250.99442323035626},
+      {499427.45567902044, 252.03632945931957}, {499428.2271519868, 251.96417407761155},
+      {499429.2215542372, 251.73274833232085}, {499431.1145027265, 250.92748747630574},
+      {499431.40386361134, 250.64152793089514}, {499431.79034130985, 250.6569860463599},
+      {499432.21121380804, 250.58835847107684}, {499432.5774817501, 250.4981505964058},
+      {499432.7310092396, 250.33622572991666}, {499432.9213481361, 249.8449633158742},
+      {499434.05609719455, 250.36584894091197}};
+    const std::size_t n = sizeof xz / sizeof xz[0];
+    kernels::Plane py;
+    py.point = {499427.6, 6999972.173849957, 248.3};
+    py.normal = {0, 1, 0};
+    py.axis = 1;
+    kernels::SectionLines in, out;
+    for (std::size_t i = 0; i < n; ++i) in.x.push_back(xz[i][0]), in.y.push_back(6999972.173849957), in.z.push_back(xz[i][1]);
+    in.start.push_back(static_cast<uint32_t>(n));
+    in.closed.push_back(1);
+    out = in;
+    // One way of the plane's normal shrinks it (and takes it away), the other grows it.
+    const std::size_t a = kernels::offset_section_lines(in, 0, py, -2.66246), b = kernels::offset_section_lines(out, 0, py, 2.66246);
+    EXPECT_EQ(a + b, 1u);
+    EXPECT_EQ(in.num_polylines() + out.num_polylines(), 1u);
+  }
+  for (int sides : {3, 4, 5, 7, 12, 40})
+    for (double push : {0.3, 1.0, 2.66, 10.0}) {
+      kernels::SectionLines l;
+      for (int i = 0; i < sides; ++i) {
+        const double a = 2 * 3.14159265358979 * i / sides;
+        l.x.push_back(500000 + 0.275 * std::cos(a)), l.y.push_back(7000000 + 0.275 * std::sin(a)), l.z.push_back(250);
+      }
+      l.start.push_back(static_cast<uint32_t>(sides));
+      l.closed.push_back(1);
+      EXPECT_EQ(kernels::offset_section_lines(l, 0, pl, -push), 1u) << sides << " sides, pushed in " << push;
+      EXPECT_EQ(l.num_polylines(), 0u) << sides << " sides, pushed in " << push;
+    }
+}
+
 // Every section of the repaired Babbitt wireframe the update sweep uses, pushed in and out:
 // no line turns straight back on itself or crosses itself.
 TEST(SectionOffset, BabbittPushedLinesAreSimple) {

@@ -92,7 +92,9 @@ Command add_section(CLI::App& root, Common& common) {
               write_report(o->report, j);
             }
             say(common, o->out + ": " + std::to_string(r.report.polylines) + " section lines (" +
-                            std::to_string(r.report.loops) + " closed, " + std::to_string(r.report.open_lines) + " open) on " +
+                            std::to_string(r.report.loops) + " closed, " + std::to_string(r.report.open_lines) + " open cut" +
+                            (r.report.vanished ? "; " + std::to_string(r.report.vanished) + " loop(s) narrower than the push dropped" : "") +
+                            ") on " +
                             std::to_string(r.report.planes_cutting) + " of " + std::to_string(r.report.planes) + " planes, " +
                             std::to_string(r.report.points) + " points");
             return kExitOk;

@@ -313,6 +313,7 @@ Json section_report_json(const SectionReport& r, const SectionParams& p, const U
   j["polylines"] = r.polylines;
   j["loops"] = r.loops;
   j["open_lines"] = r.open_lines;
+  j["vanished_loops"] = r.vanished;
   j["points"] = r.points;
   j["faces_cut"] = r.faces_cut;
   j["branching_nodes"] = r.branching_nodes;

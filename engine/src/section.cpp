@@ -129,6 +129,7 @@ SectionResult section(const Mesh& mesh, const SectionParams& params) {
   res.lines.start = std::move(lines.start);
   res.lines.closed = std::move(lines.closed);
   rep.polylines = res.lines.num_polylines();
+  rep.vanished = vanished;
   rep.points = res.lines.num_points();
   clock.finish();
   return res;

@@ -321,12 +321,26 @@ std::size_t offset_section_lines(SectionLines& l, std::size_t first, const Plane
     std::vector<Vec3d> moved;
     for (std::size_t i = b; i < e; ++i) moved.push_back(at(l, i));
     if (k >= 2) {
+      // Twice the signed area in the plane's frame: a loop pushed in farther than it is wide
+      // can come out turned inside out (its moved segments all keep their directions, but the
+      // loop winds the other way, wider than it was); it is gone as well.
+      auto area2 = [&](const std::vector<Vec3d>& q) {
+        double a = 0;
+        for (std::size_t i = 0; i < q.size(); ++i) {
+          const Vec3d& u = q[i];
+          const Vec3d& w = q[(i + 1) % q.size()];
+          a += dot(u, e1) * dot(w, e2) - dot(w, e1) * dot(u, e2);
+        }
+        return a;
+      };
+      const double before = closed ? area2(moved) : 0;
       moved = offset_line(moved, closed, n, distance);
-      if (moved.empty()) {  // a loop pushed in farther than it is wide: gone
+      if (!moved.empty()) remove_offset_loops(moved, closed, e1, e2);
+      const bool inside_out = closed && !moved.empty() && !(area2(moved) * before > 0);
+      if (moved.empty() || inside_out) {  // a loop pushed in farther than it is wide: gone
         ++vanished;
         continue;
       }
-      remove_offset_loops(moved, closed, e1, e2);
     }
     for (const Vec3d& v : moved) out.x.push_back(v.x), out.y.push_back(v.y), out.z.push_back(v.z);
     out.start.push_back(static_cast<uint32_t>(out.x.size()));

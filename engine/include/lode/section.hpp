@@ -41,6 +41,9 @@ struct SectionReport {
   std::size_t planes = 0, planes_cutting = 0;
   std::size_t polylines = 0, loops = 0, open_lines = 0, points = 0;
   std::size_t faces_cut = 0, branching_nodes = 0;
+  /// Closed lines the offset took away: pushed in farther than they are wide (they would come
+  /// out empty or turned inside out).
+  std::size_t vanished = 0;
   std::vector<double> plane_offsets;  ///< each plane's signed position along the normal (model units)
   Timings timings_s;
 };
