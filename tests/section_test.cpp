@@ -183,6 +183,30 @@ TEST(SectionOffset, SmallLoopPushedInFarVanishesRatherThanTurnInsideOut) {
     }
 }
 
+// The guard after the offset and the resampling: a point where the line turns straight back
+// goes (until none is left), and a loop left with fewer than three points goes too.
+TEST(SectionOffset, SpikesAreRemovedAndDegenerateLoopsGo) {
+  kernels::SectionLines l;
+  // A square with a spike at its third corner (out to x = 120 and straight back), then a loop
+  // that is only a segment there and back.
+  const double sq[][2] = {{0, 0}, {100, 0}, {120, 0}, {100, 0}, {100, 100}, {0, 100}};
+  for (const auto& q : sq) l.x.push_back(500000 + q[0]), l.y.push_back(7000000 + q[1]), l.z.push_back(250);
+  l.start.push_back(6);
+  l.closed.push_back(1);
+  const double seg[][2] = {{0, 200}, {50, 200}, {0, 200}};
+  for (const auto& q : seg) l.x.push_back(500000 + q[0]), l.y.push_back(7000000 + q[1]), l.z.push_back(250);
+  l.start.push_back(9);
+  l.closed.push_back(1);
+  EXPECT_EQ(kernels::remove_spikes(l, 0), 1u);
+  ASSERT_EQ(l.num_polylines(), 1u);
+  const double want[][2] = {{0, 0}, {100, 0}, {100, 100}, {0, 100}};
+  ASSERT_EQ(l.x.size(), 4u);
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(l.x[i], 500000 + want[i][0]) << i;
+    EXPECT_EQ(l.y[i], 7000000 + want[i][1]) << i;
+  }
+}
+
 // Every section of the repaired Babbitt wireframe the update sweep uses, pushed in and out:
 // no line turns straight back on itself or crosses itself.
 TEST(SectionOffset, BabbittPushedLinesAreSimple) {

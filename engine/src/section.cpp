@@ -100,6 +100,7 @@ SectionResult section(const Mesh& mesh, const SectionParams& params) {
     if (lines.num_polylines() > before) ++rep.planes_cutting;
     if (params.offset != 0) vanished += offset_section_lines(lines, before, planes[i], params.offset);
     if (params.step > 0) resample_section_lines(lines, before, params.step);
+    if (params.offset != 0 || params.step > 0) vanished += remove_spikes(lines, before);
     double d = 0;
     for (std::size_t k = 0; k < 3; ++k) d += (planes[i].point[k] - first.point[k]) * un[k];
     rep.plane_offsets.push_back(d);

@@ -389,4 +389,41 @@ void resample_section_lines(SectionLines& l, std::size_t first, double step) {
   l = std::move(out);
 }
 
+std::size_t remove_spikes(SectionLines& l, std::size_t first) {
+  std::size_t gone = 0;
+  SectionLines out = head_of(l, first);
+  for (std::size_t q = first; q < l.num_polylines(); ++q) {
+    const bool closed = l.closed[q] != 0;
+    std::vector<Vec3d> p;
+    for (std::size_t i = l.start[q]; i < l.start[q + 1]; ++i) p.push_back(at(l, i));
+    // The update's test (refuse_doubling_back): the turn's sine below 1e-9 and the segments
+    // pointing back at each other.
+    auto back = [](const Vec3d& a, const Vec3d& b, const Vec3d& c) {
+      const Vec3d u = b - a, w = c - b;
+      return dot(u, w) < 0 && squared_norm(cross(u, w)) <= 1e-18 * squared_norm(u) * squared_norm(w);
+    };
+    for (bool changed = true; changed && p.size() >= 3;) {
+      changed = false;
+      const std::size_t k = p.size();
+      for (std::size_t j = closed ? 0 : 1; j < (closed ? k : k - 1); ++j) {
+        // A spike removed leaves its two neighbours, often the same point: one of them goes too.
+        if (back(p[(j + k - 1) % k], p[j], p[(j + 1) % k]) || squared_norm(p[j] - p[(j + k - 1) % k]) == 0) {
+          p.erase(p.begin() + static_cast<std::ptrdiff_t>(j));
+          changed = true;
+          break;
+        }
+      }
+    }
+    if (p.size() < (closed ? 3u : 2u)) {
+      ++gone;
+      continue;
+    }
+    for (const Vec3d& v : p) out.x.push_back(v.x), out.y.push_back(v.y), out.z.push_back(v.z);
+    out.start.push_back(static_cast<uint32_t>(out.x.size()));
+    out.closed.push_back(l.closed[q]);
+  }
+  l = std::move(out);
+  return gone;
+}
+
 }  // namespace lode::kernels

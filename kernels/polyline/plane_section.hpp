@@ -66,4 +66,11 @@ std::size_t offset_section_lines(SectionLines& lines, std::size_t first, const P
 /// ceil(length / step) equal pieces (open lines keep their end points).
 void resample_section_lines(SectionLines& lines, std::size_t first, double step);
 
+/// Removes, from the polylines [first, ...), every point where the line turns straight back on
+/// itself (the segments on either side overlap: what the update refuses, since no surface holds
+/// both) and every point repeating the one before, until none is; a closed line left with fewer than 3 points, or an open one with fewer
+/// than 2, goes. The offset and the resampling are built not to make such points; this is the
+/// guard for what they miss. Returns the number of lines that went.
+std::size_t remove_spikes(SectionLines& lines, std::size_t first);
+
 }  // namespace lode::kernels
