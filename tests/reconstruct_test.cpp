@@ -463,3 +463,53 @@ TEST(ReconstructQuality, CadBracketKeepsCornersAndEdges) {
   std::printf("bracket: %zu faces, share >= 20 deg %.4f, under 5 deg %zu, Hausdorff %.3f l_rec\n", r.report.output_faces,
               r.report.share_min_angle_20, r.report.faces_under_5, r.report.hausdorff / p.edge);
 }
+
+// A fandisk-like part (test::make_cad_part: creases of 52-90 degrees between curved faces, ten
+// corners where three creases meet) at mine coordinates: every corner an output vertex at its
+// input coordinates, every crease snapped, valid, within half a facet both ways, and the
+// report's quality lines met.
+TEST(ReconstructQuality, FandiskLikePartKeepsCreasesAndCorners) {
+  const Mesh in = test::make_cad_part();
+  {
+    const CheckReport c = check(in);
+    ASSERT_TRUE(c.valid) << "border " << c.border_edges << " nm " << c.non_manifold_edges << " nmv " << c.non_manifold_vertices
+                         << " flipped " << c.flipped_edges << " degenerate " << c.degenerate_faces << " dup " << c.duplicate_vertices
+                         << " si " << c.self_intersecting_pairs << " volume " << c.signed_volume;
+  }
+  ReconstructParams p;
+  p.edge = 4;
+  const ReconstructResult r = reconstruct(in, p);
+  expect_report_matches(r, "cad part");
+  std::printf("cad part: %zu faces, %zu lines (%zu snapped, %zu left), %zu corners, %zu apexes, share >= 20 deg %.4f, under 5 deg %zu "
+              "(%zu at fixed), edges in range %.4f, Hausdorff %.3f l_rec (in->out %.3f, out->in %.3f)\n",
+              r.report.output_faces, r.report.feature_lines, r.report.features_snapped, r.report.features_left,
+              r.report.feature_corners, r.report.apexes, r.report.share_min_angle_20, r.report.faces_under_5,
+              r.report.faces_under_5_at_fixed, r.report.share_edges_in_range, r.report.hausdorff / p.edge,
+              r.report.hausdorff_input_to_output / p.edge, r.report.hausdorff_output_to_input / p.edge);
+  EXPECT_TRUE(r.report.valid) << r.report.defects;
+  EXPECT_EQ(r.report.feature_corners, 10u);
+  EXPECT_EQ(r.report.features_left, 0u);
+  EXPECT_EQ(r.report.features_snapped, r.report.feature_lines);
+  EXPECT_EQ(r.report.faces_under_5, 0u);
+  EXPECT_GE(r.report.share_min_angle_20, 0.995);
+  EXPECT_GE(r.report.share_edges_in_range, 0.95);
+  EXPECT_LE(r.report.hausdorff, 0.5 * p.edge);
+  // The ten corners (the profile's corners at the bottom and on the curved top) are output
+  // vertices at their input coordinates, to the bit.
+  std::set<std::array<double, 3>> verts;
+  for (std::size_t v = 0; v < r.mesh.num_vertices(); ++v) verts.insert({r.mesh.x[v], r.mesh.y[v], r.mesh.z[v]});
+  const double cx[5] = {0, 100, 100, 70, 0}, cy[5] = {0, 0, 45, 60, 60};
+  std::size_t corners = 0;
+  for (int k = 0; k < 5; ++k) {
+    // The vertical edge through this profile corner: its lowest and highest vertices.
+    double lo = INFINITY, hi = -INFINITY;
+    for (std::size_t v = 0; v < in.num_vertices(); ++v)
+      if (in.x[v] == 500000.25 + cx[k] && in.y[v] == 7000000.5 + cy[k]) lo = std::min(lo, in.z[v]), hi = std::max(hi, in.z[v]);
+    for (double z : {lo, hi})
+      if (std::isfinite(z)) {
+        ++corners;
+        EXPECT_TRUE(verts.count({500000.25 + cx[k], 7000000.5 + cy[k], z})) << "corner " << k << " at z " << z;
+      }
+  }
+  EXPECT_EQ(corners, 10u);
+}

@@ -268,7 +268,12 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
   // snapped from too far), leave out the lines near the crossing and snap again.
   for (int attempt = 0; attempt < 4 && si.lines.num_polylines() + si.points.size() > 0; ++attempt) {
     SnapParams sp;
-    sp.tolerance = p.edge;
+    // Two l_rec: the level set cuts an acute crease short (the 52-degree wedge of
+    // test::make_cad_part's corner lies 1.15 l_rec from it at l_rec = 4), and a line with a
+    // point beyond the tolerance is left whole, its corner rounded off (Hausdorff 1.15 l_rec
+    // there with 1 l_rec; 0.14 with 1.5 or 2). On the repaired Babbitt at 20 ft, 2 leaves 1
+    // line as too far where 1 left 21; lines whose snap makes faces cross are dropped below.
+    sp.tolerance = 2 * p.edge;
     sp.rings = 1;
     sp.clip = false;
     sp.drop_conflicting = true;

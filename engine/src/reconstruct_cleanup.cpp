@@ -38,6 +38,14 @@ double min_angle(const P3& a, const P3& b, const P3& c) {
   return best;
 }
 
+// A face with an angle under this many degrees (or none: degenerate) says little about which
+// way the surface faces there: the needle and cap repairs hold the faces replacing it to their
+// fan's summed normal instead of to its own. (The fandisk-like part's top rim kept five caps of
+// 1-4 degrees beside its chain when any nonzero normal counted: a move or collapse of their
+// apex turned the cap's noisy normal by more than the bound.)
+constexpr double kSliverDeg = 5;
+bool sliver_face(const P3& a, const P3& b, const P3& c) { return min_angle(a, b, c) < kSliverDeg; }
+
 // n (any length) within max_turn of the unit direction r: n.r >= |n| cos(max_turn); a zero n fails.
 bool within(const P3& n, const P3& r, double cos_turn) {
   const double l = norm(n);
@@ -212,10 +220,10 @@ double collapse_score(const Ctx& x, uint32_t u, uint32_t w, double& before) {
     if (!hair && x.kind[u] == kChain && x.chain_edge(prev_corner(c)) && !on_segments(x.seg, pw, pa, x.p.on_line)) ok = false;
     if (!hair && x.kind[u] == kChain && x.chain_edge(next_corner(c)) && !on_segments(x.seg, pw, pb, x.p.on_line)) ok = false;
     const P3 nold = area_normal(pu, pa, pb), nnew = area_normal(pw, pa, pb);
-    const double lo = norm(nold);
-    // A degenerate old face has no direction to keep: the new one is held to the fan's side
-    // below (against the summed normal).
-    if (lo > 1e-12 * dot(sub(pa, pu), sub(pa, pu)) && !within(nnew, unit(nold), x.cos_turn)) ok = false;
+    // A degenerate old face, or a sliver (an angle under kSliverDeg: a cap along a chain, whose
+    // normal is noise), has no direction to keep: the new one is held to the fan's side below
+    // (against the summed normal).
+    if (!sliver_face(pu, pa, pb) && !within(nnew, unit(nold), x.cos_turn)) ok = false;
     if (norm(nnew) == 0) ok = false;
     const P3 d1 = sub(pa, pw), d2 = sub(pb, pw);
     if (dot(d1, d1) > max_len2 || dot(d2, d2) > max_len2) {
@@ -272,7 +280,7 @@ double move_score(const Ctx& x, uint32_t u, P3& to, double& before) {
     const P3 pa = pos(m, m.tri[next_corner(c)]), pb = pos(m, m.tri[prev_corner(c)]);
     const P3 nold = area_normal(pu, pa, pb), nnew = area_normal(to, pa, pb);
     if (!within(nnew, n, x.cos_turn)) ok = false;
-    if (norm(nold) > 0 && !within(nnew, unit(nold), x.cos_turn)) ok = false;
+    if (!sliver_face(pu, pa, pb) && !within(nnew, unit(nold), x.cos_turn)) ok = false;
     worst = std::min(worst, min_angle(to, pa, pb));
   });
   return ok ? worst : -1;

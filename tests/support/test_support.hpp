@@ -20,6 +20,14 @@ Mesh make_box(double x0, double y0, double z0, double x1, double y1, double z1);
 /// manifold, outward.
 Mesh make_fan_pole_lens(uint32_t around = 300, uint32_t rings = 40, double apex = 3.0);
 
+/// A fandisk-like machined part at mine coordinates (corner 500000.25, 7000000.5, 100): a
+/// five-sided profile (corners of 90, 116, 115, 52 and 90 degrees, one side a concave circular
+/// arc) extruded up to a curved top (a cosine ridge across x and a sine swell across y), in
+/// triangles about `step` metres across. Sharp edges: the five vertical edges and both rims
+/// (dihedral angles 52-90 degrees, varying along the top rim); ten corners where three feature
+/// lines meet; smooth curved faces between them. Closed, manifold, outward.
+Mesh make_cad_part(double step = 2.0);
+
 /// Moves the topmost vertex (the first of the highest) down by `depth`: through the bottom of
 /// a lens deeper than `depth`, a spike whose faces cross the far side.
 void push_top_down(Mesh& m, double depth);
