@@ -356,6 +356,7 @@ TEST(ReconstructQuality, FanPoleLens) {
               r.report.hausdorff_away_from_features / p.edge);
   EXPECT_LE(r.report.hausdorff_away_from_features, 0.5 * p.edge);
   EXPECT_LE(r.report.hausdorff, 0.5 * p.edge);
+  EXPECT_EQ(r.report.far_samples_input_to_output + r.report.far_samples_output_to_input, 0u);
   // The two raised poles are apexes (0-dimensional features): output vertices at their input
   // coordinates, to the bit.
   EXPECT_GE(r.report.apexes, 2u);
@@ -384,6 +385,8 @@ TEST(ReconstructQuality, CubeHasNoNeedles) {
   EXPECT_EQ(r.report.faces_under_5, 0u);
   EXPECT_GE(r.report.share_min_angle_20, 0.995);
   EXPECT_LE(r.report.hausdorff, 0.5 * p.edge);
+  EXPECT_EQ(r.report.far_samples_input_to_output + r.report.far_samples_output_to_input, 0u);
+  EXPECT_EQ(r.report.samples_output, r.mesh.num_vertices() + r.mesh.num_faces());
 }
 
 // The repaired Babbitt wireframe (the case of issue 24: 4e-13 degree angles before): valid,
@@ -403,6 +406,14 @@ TEST(ReconstructReal, RepairedBabbittIsValidWithoutNeedles) {
   EXPECT_LE(r.report.faces_under_5, r.report.faces_under_5_on_features + r.report.output_faces / 2000);
   EXPECT_EQ(r.report.apexes_snapped, r.report.apexes);
   std::printf("babbitt: %zu apexes kept of %zu\n", r.report.apexes_snapped, r.report.apexes);
+  std::printf("babbitt: samples beyond l_rec/2: %zu of %zu input, %zu of %zu output\n", r.report.far_samples_input_to_output,
+              r.report.samples_input, r.report.far_samples_output_to_input, r.report.samples_output);
+  // Issue 24's Hausdorff bound (l_rec / 2) holds for every output sample; of the input's, those
+  // beyond it (171 of 95,616 at 40 ft, the worst 3.8 l_rec) lie on parts thinner than the
+  // 36 ft voxel, which the level set cannot hold (docs/reconstruct.md).
+  EXPECT_EQ(r.report.far_samples_output_to_input, 0u);
+  EXPECT_LE(r.report.hausdorff_output_to_input, 0.5 * p.edge);
+  EXPECT_LE(r.report.far_samples_input_to_output, r.report.samples_input / 400);
   std::printf("babbitt at %g ft: %zu faces, share >= 20 deg %.4f, under 5 deg %zu (%zu at fixed vertices), min angle %.3g, "
               "%zu between feature lines, Hausdorff %.3f l_rec (away from features %.3f)\n",
               p.edge, r.report.output_faces, r.report.share_min_angle_20, r.report.faces_under_5, r.report.faces_under_5_at_fixed,
@@ -494,6 +505,8 @@ TEST(ReconstructQuality, FandiskLikePartKeepsCreasesAndCorners) {
   EXPECT_GE(r.report.share_min_angle_20, 0.995);
   EXPECT_GE(r.report.share_edges_in_range, 0.95);
   EXPECT_LE(r.report.hausdorff, 0.5 * p.edge);
+  EXPECT_EQ(r.report.far_samples_input_to_output + r.report.far_samples_output_to_input, 0u);
+  EXPECT_EQ(r.report.samples_input, in.num_vertices() + in.num_faces());
   // The ten corners (the profile's corners at the bottom and on the curved top) are output
   // vertices at their input coordinates, to the bit.
   std::set<std::array<double, 3>> verts;

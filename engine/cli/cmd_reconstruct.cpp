@@ -60,7 +60,10 @@ Command add_reconstruct(CLI::App& root, Common& common) {
             s.precision(6);
             const std::string unit = units(common);
             s << o->out << ": " << r.report.output_faces << " faces, edge " << r.report.edge_mean << ' ' << unit
-              << " (min angle " << r.report.min_angle_deg << " deg), Hausdorff " << r.report.hausdorff << ' ' << unit
+              << " (min angle " << r.report.min_angle_deg << " deg), Hausdorff " << r.report.hausdorff << ' ' << unit << " ("
+              << r.report.hausdorff / o->p.edge << " l_rec; "
+              << r.report.far_samples_input_to_output + r.report.far_samples_output_to_input << " of "
+              << r.report.samples_input + r.report.samples_output << " samples beyond l_rec/2)"
               << ", volume " << r.report.volume_before << " -> " << r.report.volume_after << ' ' << unit << "^3; "
               << 100 * r.report.share_min_angle_20 << "% of faces >= 20 deg, " << r.report.faces_under_5
               << " under 5 deg; " << (r.report.valid ? "valid" : "HAS DEFECTS: " + r.report.defects);

@@ -795,7 +795,9 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     };
     const auto far_a = far_from_features(x, y, z);
     double sum = 0;
+    rep.samples_input = a.size();
     for (std::size_t i = 0; i < a.size(); ++i) {
+      rep.far_samples_input_to_output += a[i] > 0.5 * p.edge ? 1 : 0;
       rep.hausdorff_input_to_output = std::max(rep.hausdorff_input_to_output, a[i]);
       if (far_a[i]) rep.hausdorff_away_from_features = std::max(rep.hausdorff_away_from_features, a[i]);
       sum += a[i];
@@ -831,7 +833,9 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
       for (std::size_t k = 0; k < searched.size(); ++k) b[searched[k]] = sd[k];
     }
     const auto far_b = far_from_features(x, y, z);
+    rep.samples_output = b.size();
     for (std::size_t i = 0; i < b.size(); ++i) {
+      rep.far_samples_output_to_input += b[i] > 0.5 * p.edge ? 1 : 0;
       rep.hausdorff_output_to_input = std::max(rep.hausdorff_output_to_input, b[i]);
       if (far_b[i]) rep.hausdorff_away_from_features = std::max(rep.hausdorff_away_from_features, b[i]);
       sum += b[i];

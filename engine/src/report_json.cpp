@@ -245,6 +245,10 @@ Json reconstruct_report_json(const ReconstructReport& r, const Units& u) {
   j[u.len("hausdorff")] = {{"two_sided", r.hausdorff}, {"input_to_output", r.hausdorff_input_to_output},
                     {"output_to_input", r.hausdorff_output_to_input}, {"away_from_features", r.hausdorff_away_from_features},
                     {"mean_distance", r.mean_distance}};
+  j["samples_farther_than_half_l_rec"] = {{"input_to_output", r.far_samples_input_to_output},
+                                          {"of_input_samples", r.samples_input},
+                                          {"output_to_input", r.far_samples_output_to_input},
+                                          {"of_output_samples", r.samples_output}};
   j[u.volume("volume_before")] = r.volume_before;
   j[u.volume("volume_after")] = r.volume_after;
   j["min_angle_deg"] = r.min_angle_deg;

@@ -46,6 +46,11 @@ struct ReconstructReport {
   double hausdorff_input_to_output = 0, hausdorff_output_to_input = 0;
   double hausdorff_away_from_features = 0;  ///< samples farther than 2 l_rec from feature lines
   double mean_distance = 0;
+  /// Samples (vertices and face centroids) of each side farther than l_rec / 2 from the other
+  /// side (issue 24's bound), of samples_input and samples_output: where and how much of the
+  /// surface a Hausdorff figure above the bound comes from.
+  std::size_t far_samples_input_to_output = 0, far_samples_output_to_input = 0;
+  std::size_t samples_input = 0, samples_output = 0;
   double volume_before = 0, volume_after = 0;
   double min_angle_deg = 0;
   double edge_min = 0, edge_mean = 0, edge_max = 0, edge_stddev = 0;
