@@ -336,11 +336,10 @@ void expect_report_matches(const ReconstructResult& r, const char* what) {
 }  // namespace
 
 // A bumpy lens whose poles close fans of thin triangles and stand up as cone apexes: valid,
-// no needles, within half a facet both ways. At l_rec = its mean edge, 0.8% of the faces stay
-// under 20 degrees (none under 5): they sit along the crease arcs at the apexes' feet (4 lines of
-// 218 input edges, ~0.03 l_rec apart), every vertex of which is kept as a chain vertex; issue
-// 24's 99.5% is met there only once feature chains may be coarsened (not done: features are
-// kept exactly). At 2x the mean edge every face is >= 20 degrees.
+// no needles, within half a facet both ways. At l_rec = its mean edge, with the crease arcs at
+// the apexes' feet (4 lines of 218 input edges, ~0.05 l_rec apart) kept vertex for vertex, 0.9%
+// of the faces were under 20 degrees, beside those arcs; thinned to within 0.05 l_rec
+// (ReconstructParams::feature_tolerance), every face is >= 20 degrees.
 TEST(ReconstructQuality, FanPoleLens) {
   const Mesh in = test::make_fan_pole_lens();
   ReconstructParams p;
@@ -348,8 +347,9 @@ TEST(ReconstructQuality, FanPoleLens) {
   const ReconstructResult r = reconstruct(in, p);
   expect_report_matches(r, "fan-pole lens");
   EXPECT_TRUE(r.report.valid) << r.report.defects;
-  EXPECT_GE(r.report.share_min_angle_20, 0.99);
+  EXPECT_GE(r.report.share_min_angle_20, 0.995);
   EXPECT_EQ(r.report.faces_under_5, 0u);
+  EXPECT_GT(r.report.feature_points_dropped, 0u);
   EXPECT_GE(r.report.share_edges_in_range, 0.96);
   std::printf("fan-pole lens: %zu faces, share >= 20 deg %.4f, under 5 deg %zu, Hausdorff %.3f l_rec (away from features %.3f)\n",
               r.report.output_faces, r.report.share_min_angle_20, r.report.faces_under_5, r.report.hausdorff / p.edge,

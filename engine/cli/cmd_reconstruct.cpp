@@ -21,6 +21,10 @@ Command add_reconstruct(CLI::App& root, Common& common) {
   app->add_option("--feature-angle", o->p.feature_angle_deg, "Dihedral angle (degrees) above which an edge is a crease")
       ->default_val(40.0);
   app->add_option("--features", o->features, "Extra feature lines to keep (polyline file)");
+  app->add_option("--feature-tolerance", o->p.feature_tolerance,
+                  "Detected feature lines are thinned to within this many l_rec, their corners kept (0: every vertex kept)")
+      ->default_val(0.05)
+      ->check(CLI::NonNegativeNumber);
   app->add_option("--relax", o->p.relax_iterations, "Remeshing iterations (relaxation, flips, projection)")->default_val(4);
   app->add_option("--out", o->out, "Output mesh")->required();
   app->add_option("--report", o->report, "Write the JSON report here");

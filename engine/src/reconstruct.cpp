@@ -27,6 +27,7 @@
 #include "kernels/topology/manifold.hpp"
 #include "kernels/topology/neighbourhood.hpp"
 #include "kernels/topology/orientation.hpp"
+#include "kernels/polyline/simplify.hpp"
 #include "lode/check.hpp"  // validate_mesh
 #include "lode/error.hpp"
 #include "lode/snap.hpp"
@@ -207,11 +208,28 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
   rep.feature_edges = fl.feature_edges;
   rep.feature_corners = fl.corners.size();
   SnapInput si;
-  for (std::size_t l = 0; l + 1 < fl.start.size(); ++l) {
-    si.lines.begin_polyline(fl.closed[l] != 0);
-    for (uint32_t i = fl.start[l]; i < fl.start[l + 1]; ++i) {
-      const uint32_t v = fl.vertices[i];
-      si.lines.add_point(input.x[v], input.y[v], input.z[v]);
+  {
+    Polylines detected;
+    for (std::size_t l = 0; l + 1 < fl.start.size(); ++l) {
+      detected.begin_polyline(fl.closed[l] != 0);
+      for (uint32_t i = fl.start[l]; i < fl.start[l + 1]; ++i) {
+        const uint32_t v = fl.vertices[i];
+        detected.add_point(input.x[v], input.y[v], input.z[v]);
+      }
+    }
+    // The detected lines thinned by Douglas-Peucker (kernels/polyline/simplify) within
+    // feature_tolerance l_rec, their ends (the corners) always kept: every vertex left is an
+    // input vertex, bit for bit, and every input line vertex lies within that tolerance of the
+    // chain. Kept whole, a curved crease sampled far finer than l_rec (the fan-pole lens's arcs
+    // at the apexes' feet: 0.05 l_rec apart) becomes a chain of edges that short, with the
+    // triangles beside it thin: 0.9% of that lens's faces under 20 degrees.
+    const ControlPolylines thin =
+        p.feature_tolerance > 0 ? simplify_keep_keys(make_control_polylines(view(detected)), p.feature_tolerance * p.edge).lines
+                                : make_control_polylines(view(detected));
+    rep.feature_points_dropped = detected.num_points() - thin.num_points();
+    for (std::size_t l = 0; l < thin.num_polylines(); ++l) {
+      si.lines.begin_polyline(thin.closed[l] != 0);
+      for (uint32_t i = thin.start[l]; i < thin.start[l + 1]; ++i) si.lines.add_point(thin.x[i], thin.y[i], thin.z[i]);
     }
   }
   for (std::size_t l = 0; l < p.features.num_polylines(); ++l) {

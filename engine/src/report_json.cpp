@@ -240,6 +240,7 @@ Json reconstruct_report_json(const ReconstructReport& r, const Units& u) {
   j["sign"] = r.sign_method;
   j["features"] = {{"edges", r.feature_edges}, {"lines", r.feature_lines}, {"corners", r.feature_corners},
                    {"snapped", r.features_snapped}, {"left", r.features_left},
+                   {"points_dropped_by_thinning", r.feature_points_dropped},
                    {"apexes", r.apexes}, {"apexes_snapped", r.apexes_snapped}};
   j["edges_flipped"] = r.edges_flipped;
   j[u.len("hausdorff")] = {{"two_sided", r.hausdorff}, {"input_to_output", r.hausdorff_input_to_output},

@@ -24,6 +24,9 @@ struct ReconstructParams {
   /// Vertices off the feature lines whose angle deficit |2 pi - sum of angles| is at least this
   /// (radians) are apexes, kept as output vertices at their input coordinates (0: none).
   double apex_deficit_rad = 0.5;
+  /// The detected feature lines are thinned (Douglas-Peucker, ends and corners kept) to within
+  /// this many l_rec: their kept vertices stay input vertices exactly (0: every vertex kept).
+  double feature_tolerance = 0.05;
   int relax_iterations = 4;
   RunControl control;
 };
@@ -37,6 +40,7 @@ struct ReconstructReport {
   std::string sign_method;
   std::size_t feature_edges = 0, feature_lines = 0, feature_corners = 0;
   std::size_t features_snapped = 0, features_left = 0;
+  std::size_t feature_points_dropped = 0;  ///< detected line vertices within feature_tolerance of the thinned lines
   std::size_t apexes = 0, apexes_snapped = 0;  ///< 0-dimensional features found, and kept as vertices
   std::size_t edges_flipped = 0;
   /// Repairs of triangles under 20 degrees: flips, edge collapses, free vertices moved in their fan's plane.
