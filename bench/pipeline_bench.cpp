@@ -57,11 +57,32 @@ static void BM_Reconstruct(benchmark::State& state) {
   for (auto _ : state) rep = reconstruct(m, p).report;
   state.counters["output_triangles"] = static_cast<double>(rep.output_faces);
   state.counters["hausdorff_m"] = rep.hausdorff;
+  state.counters["hausdorff_l_rec"] = rep.hausdorff / p.edge;
+  state.counters["share_min_angle_20"] = rep.share_min_angle_20;
+  state.counters["faces_under_5"] = static_cast<double>(rep.faces_under_5);
   state.counters["edge_m"] = p.edge;
   stage_counters(state, rep.timings_s);
   size_counters(state, m, peak.bytes());
 }
 BENCHMARK(BM_Reconstruct)->Apply(bench::sizes)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+
+// The same without the sampled distances (ReconstructParams::report_distances = false, `lode
+// reconstruct --no-distances`): validity and quality still reported.
+static void BM_ReconstructNoDistances(benchmark::State& state) {
+  const Mesh& m = bench::orebody(static_cast<std::size_t>(state.range(0)));
+  ReconstructParams p;
+  p.edge = kernels::mean_edge_length(view(m));
+  p.report_distances = false;
+  ReconstructReport rep;
+  bench::PeakMemory peak;
+  for (auto _ : state) rep = reconstruct(m, p).report;
+  state.counters["output_triangles"] = static_cast<double>(rep.output_faces);
+  state.counters["share_min_angle_20"] = rep.share_min_angle_20;
+  state.counters["valid"] = rep.valid ? 1 : 0;
+  stage_counters(state, rep.timings_s);
+  size_counters(state, m, peak.bytes());
+}
+BENCHMARK(BM_ReconstructNoDistances)->Apply(bench::sizes)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
 // Constraint lines (4 sections, 4 open lines, one crossing pair) and 2,000 points, all within a
 // fifth of an edge of the surface (inside d_max, half an edge).

@@ -526,3 +526,22 @@ TEST(ReconstructQuality, FandiskLikePartKeepsCreasesAndCorners) {
   }
   EXPECT_EQ(corners, 10u);
 }
+
+// Leaving the sampled distances out (report_distances = false, `--no-distances`) changes neither
+// the mesh nor the validity and quality figures; the distance figures stay 0.
+TEST(ReconstructQuality, DistancesLeftOutChangeNothingElse) {
+  const Mesh in = test::make_cad_part(4.0);
+  ReconstructParams p;
+  p.edge = 4;
+  const ReconstructResult with = reconstruct(in, p);
+  p.report_distances = false;
+  const ReconstructResult without = reconstruct(in, p);
+  EXPECT_TRUE(with.mesh == without.mesh);
+  EXPECT_GT(with.report.hausdorff, 0);
+  EXPECT_EQ(without.report.hausdorff, 0);
+  EXPECT_EQ(without.report.samples_input + without.report.samples_output, 0u);
+  EXPECT_EQ(with.report.valid, without.report.valid);
+  EXPECT_EQ(with.report.share_min_angle_20, without.report.share_min_angle_20);
+  EXPECT_EQ(with.report.faces_under_5, without.report.faces_under_5);
+  EXPECT_EQ(with.report.angle_histogram, without.report.angle_histogram);
+}

@@ -26,6 +26,8 @@ Command add_reconstruct(CLI::App& root, Common& common) {
       ->default_val(0.05)
       ->check(CLI::NonNegativeNumber);
   app->add_option("--relax", o->p.relax_iterations, "Remeshing iterations (relaxation, flips, projection)")->default_val(4);
+  app->add_flag("--no-distances{false}", o->p.report_distances,
+                "Leave out the sampled distances to the input (Hausdorff; about a fifth of the time at 1M faces)");
   app->add_option("--out", o->out, "Output mesh")->required();
   app->add_option("--report", o->report, "Write the JSON report here");
   add_view_option(*app, o->view);
@@ -64,11 +66,14 @@ Command add_reconstruct(CLI::App& root, Common& common) {
             s.precision(6);
             const std::string unit = units(common);
             s << o->out << ": " << r.report.output_faces << " faces, edge " << r.report.edge_mean << ' ' << unit
-              << " (min angle " << r.report.min_angle_deg << " deg), Hausdorff " << r.report.hausdorff << ' ' << unit << " ("
-              << r.report.hausdorff / o->p.edge << " l_rec; "
-              << r.report.far_samples_input_to_output + r.report.far_samples_output_to_input << " of "
-              << r.report.samples_input + r.report.samples_output << " samples beyond l_rec/2)"
-              << ", volume " << r.report.volume_before << " -> " << r.report.volume_after << ' ' << unit << "^3; "
+              << " (min angle " << r.report.min_angle_deg << " deg), ";
+            if (o->p.report_distances)
+              s << "Hausdorff " << r.report.hausdorff << ' ' << unit << " (" << r.report.hausdorff / o->p.edge << " l_rec; "
+                << r.report.far_samples_input_to_output + r.report.far_samples_output_to_input << " of "
+                << r.report.samples_input + r.report.samples_output << " samples beyond l_rec/2)";
+            else
+              s << "distances not measured";
+            s << ", volume " << r.report.volume_before << " -> " << r.report.volume_after << ' ' << unit << "^3; "
               << 100 * r.report.share_min_angle_20 << "% of faces >= 20 deg, " << r.report.faces_under_5
               << " under 5 deg; " << (r.report.valid ? "valid" : "HAS DEFECTS: " + r.report.defects);
             say(common, s.str());

@@ -788,80 +788,84 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
   // 4. Report.
   {
     auto t_rep = Clock::now();
-    // Asked 1.5M queries at 1M faces, once: Embree's Morton builder (0.05-0.09 s instead of
-    // 0.15-0.18 s for the SAH tree; the queries took no longer, measured interleaved).
-    const Scene out_scene(view(m), SceneBuild::fast_build);
-    rep.timings_s.emplace_back("report.scene", since(t_rep)), t_rep = Clock::now();
-    clock.within("report", 0.85);
-    QueryOptions stop_between;
-    stop_between.checkpoint = &stop_report;
-    HugeDoubles x, y, z;
-    samples(input, x, y, z);
-    // Distances only (no point to classify): a double per sample.
-    HugeDoubles a(x.size());
-    closest_distances_reach_first(out_scene, view(m), x, y, z, a, 0.1 * p.edge, stop_between);
-    clock.within("report", 0.9);
-    // Distance of each sample to the nearest feature line, to report the error away from them.
-    auto far_from_features = [&](const HugeDoubles& qx, const HugeDoubles& qy, const HugeDoubles& qz) {
-      std::vector<uint8_t> far(qx.size(), 1);
-      if (segments.size() == 0) return far;
-      parallel_blocks(qx.size(), 8192, [&](std::size_t lo, std::size_t hi) {
-        for (std::size_t i = lo; i < hi; ++i)
-          far[i] = std::isinf(segments.distance({qx[i], qy[i], qz[i]}, 2 * p.edge)) ? 1 : 0;
-      });
-      return far;
-    };
-    const auto far_a = far_from_features(x, y, z);
-    double sum = 0;
-    rep.samples_input = a.size();
-    for (std::size_t i = 0; i < a.size(); ++i) {
-      rep.far_samples_input_to_output += a[i] > 0.5 * p.edge ? 1 : 0;
-      rep.hausdorff_input_to_output = std::max(rep.hausdorff_input_to_output, a[i]);
-      if (far_a[i]) rep.hausdorff_away_from_features = std::max(rep.hausdorff_away_from_features, a[i]);
-      sum += a[i];
-    }
-    samples(m, x, y, z);
-    HugeDoubles b(x.size());
-    // A vertex the remesh left at its projection onto an input face lies on that face: its
-    // distance to it (zero up to rounding) bounds its distance to the input from above, and is
-    // taken without a search (~460k of the 1.4M output samples at 1M faces). The rest are
-    // searched, in the output's own order, which is the level set's leaf by leaf order: coherent
-    // already (the input's order, above, may be anything).
-    std::vector<uint32_t> searched;
-    searched.reserve(x.size());
-    for (uint32_t i = 0; i < x.size(); ++i) {
-      if (i < on_face.size() && on_face[i] != kNoFace) {
-        const uint32_t f = on_face[i];
-        auto corner = [&](int k) {
-          const uint32_t w = input.tri[3 * f + k];
-          return std::array<double, 3>{input.x[w], input.y[w], input.z[w]};
-        };
-        b[i] = std::sqrt(closest_point_on_triangle({x[i], y[i], z[i]}, corner(0), corner(1), corner(2)).dist2);
-      } else {
-        searched.push_back(i);
+    // The sampled distances both ways (the Hausdorff figures): a fifth of the time at 1M faces,
+    // so a caller that needs only the mesh and its validity may leave them out.
+    if (p.report_distances) {
+      // Asked 1.5M queries at 1M faces, once: Embree's Morton builder (0.05-0.09 s instead of
+      // 0.15-0.18 s for the SAH tree; the queries took no longer, measured interleaved).
+      const Scene out_scene(view(m), SceneBuild::fast_build);
+      rep.timings_s.emplace_back("report.scene", since(t_rep)), t_rep = Clock::now();
+      clock.within("report", 0.85);
+      QueryOptions stop_between;
+      stop_between.checkpoint = &stop_report;
+      HugeDoubles x, y, z;
+      samples(input, x, y, z);
+      // Distances only (no point to classify): a double per sample.
+      HugeDoubles a(x.size());
+      closest_distances_reach_first(out_scene, view(m), x, y, z, a, 0.1 * p.edge, stop_between);
+      clock.within("report", 0.9);
+      // Distance of each sample to the nearest feature line, to report the error away from them.
+      auto far_from_features = [&](const HugeDoubles& qx, const HugeDoubles& qy, const HugeDoubles& qz) {
+        std::vector<uint8_t> far(qx.size(), 1);
+        if (segments.size() == 0) return far;
+        parallel_blocks(qx.size(), 8192, [&](std::size_t lo, std::size_t hi) {
+          for (std::size_t i = lo; i < hi; ++i)
+            far[i] = std::isinf(segments.distance({qx[i], qy[i], qz[i]}, 2 * p.edge)) ? 1 : 0;
+        });
+        return far;
+      };
+      const auto far_a = far_from_features(x, y, z);
+      double sum = 0;
+      rep.samples_input = a.size();
+      for (std::size_t i = 0; i < a.size(); ++i) {
+        rep.far_samples_input_to_output += a[i] > 0.5 * p.edge ? 1 : 0;
+        rep.hausdorff_input_to_output = std::max(rep.hausdorff_input_to_output, a[i]);
+        if (far_a[i]) rep.hausdorff_away_from_features = std::max(rep.hausdorff_away_from_features, a[i]);
+        sum += a[i];
       }
+      samples(m, x, y, z);
+      HugeDoubles b(x.size());
+      // A vertex the remesh left at its projection onto an input face lies on that face: its
+      // distance to it (zero up to rounding) bounds its distance to the input from above, and is
+      // taken without a search (~460k of the 1.4M output samples at 1M faces). The rest are
+      // searched, in the output's own order, which is the level set's leaf by leaf order: coherent
+      // already (the input's order, above, may be anything).
+      std::vector<uint32_t> searched;
+      searched.reserve(x.size());
+      for (uint32_t i = 0; i < x.size(); ++i) {
+        if (i < on_face.size() && on_face[i] != kNoFace) {
+          const uint32_t f = on_face[i];
+          auto corner = [&](int k) {
+            const uint32_t w = input.tri[3 * f + k];
+            return std::array<double, 3>{input.x[w], input.y[w], input.z[w]};
+          };
+          b[i] = std::sqrt(closest_point_on_triangle({x[i], y[i], z[i]}, corner(0), corner(1), corner(2)).dist2);
+        } else {
+          searched.push_back(i);
+        }
+      }
+      {
+        HugeDoubles sx(searched.size()), sy(searched.size()), sz(searched.size()), sd(searched.size());
+        for (std::size_t k = 0; k < searched.size(); ++k) sx[k] = x[searched[k]], sy[k] = y[searched[k]], sz[k] = z[searched[k]];
+        QueryOptions in_mesh_order;
+        in_mesh_order.coherent = true;
+        in_mesh_order.checkpoint = &stop_report;
+        closest_distances_reach_first(target, in, sx, sy, sz, sd, 0.1 * p.edge, in_mesh_order);
+        for (std::size_t k = 0; k < searched.size(); ++k) b[searched[k]] = sd[k];
+      }
+      const auto far_b = far_from_features(x, y, z);
+      rep.samples_output = b.size();
+      for (std::size_t i = 0; i < b.size(); ++i) {
+        rep.far_samples_output_to_input += b[i] > 0.5 * p.edge ? 1 : 0;
+        rep.hausdorff_output_to_input = std::max(rep.hausdorff_output_to_input, b[i]);
+        if (far_b[i]) rep.hausdorff_away_from_features = std::max(rep.hausdorff_away_from_features, b[i]);
+        sum += b[i];
+      }
+      rep.timings_s.emplace_back("report.distances", since(t_rep)), t_rep = Clock::now();
+      clock.within("report", 0.95);
+      rep.hausdorff = std::max(rep.hausdorff_input_to_output, rep.hausdorff_output_to_input);
+      rep.mean_distance = sum / static_cast<double>(a.size() + b.size());
     }
-    {
-      HugeDoubles sx(searched.size()), sy(searched.size()), sz(searched.size()), sd(searched.size());
-      for (std::size_t k = 0; k < searched.size(); ++k) sx[k] = x[searched[k]], sy[k] = y[searched[k]], sz[k] = z[searched[k]];
-      QueryOptions in_mesh_order;
-      in_mesh_order.coherent = true;
-      in_mesh_order.checkpoint = &stop_report;
-      closest_distances_reach_first(target, in, sx, sy, sz, sd, 0.1 * p.edge, in_mesh_order);
-      for (std::size_t k = 0; k < searched.size(); ++k) b[searched[k]] = sd[k];
-    }
-    const auto far_b = far_from_features(x, y, z);
-    rep.samples_output = b.size();
-    for (std::size_t i = 0; i < b.size(); ++i) {
-      rep.far_samples_output_to_input += b[i] > 0.5 * p.edge ? 1 : 0;
-      rep.hausdorff_output_to_input = std::max(rep.hausdorff_output_to_input, b[i]);
-      if (far_b[i]) rep.hausdorff_away_from_features = std::max(rep.hausdorff_away_from_features, b[i]);
-      sum += b[i];
-    }
-    rep.timings_s.emplace_back("report.distances", since(t_rep)), t_rep = Clock::now();
-    clock.within("report", 0.95);
-    rep.hausdorff = std::max(rep.hausdorff_input_to_output, rep.hausdorff_output_to_input);
-    rep.mean_distance = sum / static_cast<double>(a.size() + b.size());
     // Minimum angle and edge statistics over fixed blocks combined in order: the same bits
     // whatever the thread count.
     struct EdgeStats {

@@ -28,6 +28,9 @@ struct ReconstructParams {
   /// this many l_rec: their kept vertices stay input vertices exactly (0: every vertex kept).
   double feature_tolerance = 0.05;
   int relax_iterations = 4;
+  /// Measure the sampled distances both ways (hausdorff*, mean_distance, far_samples_*): about a
+  /// fifth of the time at 1M faces. False leaves them 0; validity and quality are always reported.
+  bool report_distances = true;
   RunControl control;
 };
 
