@@ -14,7 +14,15 @@
 //   clipping        Lode's snap + clip at the plane's section line (the line lies on the mesh, so
 //                   snapping only embeds it) vs PMP::clip by the same plane (corefinement);
 //   self-intersect. Lode's exact self_intersections vs PMP::does_self_intersect and
-//                   PMP::self_intersections (Sequential_tag).
+//                   PMP::self_intersections (Sequential_tag);
+//   reconstruction  Lode's reconstruct (level set, snapped features, relaxation; Li et al. 2021
+//                   section 2.2) vs PMP::isotropic_remeshing (Botsch & Kobbelt 2004: splits,
+//                   collapses, flips, tangential relaxation) at the same target edge, 3
+//                   iterations, edges sharper than 60 degrees (PMP::detect_sharp_edges) kept as
+//                   constraints, on a generated lens of --reconstruct-triangles and on any
+//                   --reconstruct-mesh files: time, min angle, share under 20 degrees, faces
+//                   under 5 and the two-sided sampled Hausdorff distance (vertices and face
+//                   centroids, measured the same way for both outputs).
 //
 // Every timing is the best of --repeat runs (the machine is shared; the best run is the one least
 // disturbed). Ratios are CGAL time / Lode time, one thread each (tbb::global_control); Lode at
@@ -24,6 +32,8 @@
 #include <CGAL/AABB_tree.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/clip.h>
+#include <CGAL/Polygon_mesh_processing/detect_features.h>
+#include <CGAL/Polygon_mesh_processing/remesh.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Surface_mesh.h>
@@ -49,7 +59,10 @@
 #include "kernels/spatial/scene.hpp"
 #include "kernels/spatial/self_intersection.hpp"
 #include "kernels/topology/corner_table.hpp"
+#include "kernels/geometry/measures.hpp"
 #include "lode/generate.hpp"
+#include "lode/io.hpp"
+#include "lode/reconstruct.hpp"
 #include "lode/snap.hpp"
 #include "support/bench_support.hpp"
 
@@ -132,6 +145,9 @@ struct Options {
   int repeat = 3;
   std::string json;
   bool clip = true, self_intersections = true;
+  std::size_t reconstruct_triangles = 100000;  ///< 0: no generated lens in the reconstruction case
+  std::vector<std::string> reconstruct_meshes;
+  bool only_reconstruct = false;
 };
 
 Options parse(int argc, char** argv) {
@@ -149,14 +165,153 @@ Options parse(int argc, char** argv) {
     else if (a == "--json") o.json = next();
     else if (a == "--no-clip") o.clip = false;
     else if (a == "--no-self-intersections") o.self_intersections = false;
+    else if (a == "--reconstruct-triangles") o.reconstruct_triangles = std::stoul(next());
+    else if (a == "--reconstruct-mesh") o.reconstruct_meshes.push_back(next());
+    else if (a == "--only-reconstruct") o.only_reconstruct = true;
     else if (a == "--help" || a == "-h") {
       std::printf(
           "bench_cgal_compare [--triangles N (1000000)] [--queries Q (200000)] [--rings R (55)] [--repeat K (3)]\n"
-          "                   [--json FILE] [--no-clip] [--no-self-intersections]\n");
+          "                   [--json FILE] [--no-clip] [--no-self-intersections]\n"
+          "                   [--reconstruct-triangles N (100000; 0: none)] [--reconstruct-mesh FILE[@EDGE]]... [--only-reconstruct]\n");
       std::exit(0);
     } else throw std::runtime_error("unknown option " + a);
   }
   return o;
+}
+
+
+lode::Mesh from_cgal(const SM& sm) {
+  lode::Mesh m;
+  std::map<VD, uint32_t> id;
+  for (VD v : sm.vertices()) {
+    const auto& q = sm.point(v);
+    id[v] = static_cast<uint32_t>(m.num_vertices());
+    m.add_vertex(q.x(), q.y(), q.z());
+  }
+  for (SM::Face_index f : sm.faces()) {
+    std::vector<uint32_t> c;
+    for (VD v : CGAL::vertices_around_face(sm.halfedge(f), sm)) c.push_back(id[v]);
+    if (c.size() == 3) m.add_face(c[0], c[1], c[2]);
+  }
+  return m;
+}
+
+// What is compared, measured the same way for both outputs.
+struct Quality {
+  double min_angle = 180, share_under_20 = 0, hausdorff = 0;
+  std::size_t faces = 0, under_5 = 0, self_pairs = 0;
+};
+
+Quality quality(const lode::Mesh& in, const lode::Mesh& out) {
+  Quality q;
+  q.faces = out.num_faces();
+  std::size_t under20 = 0;
+  for (std::size_t f = 0; f < out.num_faces(); ++f) {
+    double best = 180;
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t a = out.tri[3 * f + k], b = out.tri[3 * f + (k + 1) % 3], c = out.tri[3 * f + (k + 2) % 3];
+      const double ux = out.x[b] - out.x[a], uy = out.y[b] - out.y[a], uz = out.z[b] - out.z[a];
+      const double vx = out.x[c] - out.x[a], vy = out.y[c] - out.y[a], vz = out.z[c] - out.z[a];
+      const double cx = uy * vz - uz * vy, cy = uz * vx - ux * vz, cz = ux * vy - uy * vx;
+      best = std::min(best, std::atan2(std::sqrt(cx * cx + cy * cy + cz * cz), ux * vx + uy * vy + uz * vz) * 180 / M_PI);
+    }
+    q.min_angle = std::min(q.min_angle, best);
+    under20 += best < 20 ? 1 : 0;
+    q.under_5 += best < 5 ? 1 : 0;
+  }
+  q.share_under_20 = out.num_faces() ? static_cast<double>(under20) / static_cast<double>(out.num_faces()) : 0;
+  // One side's samples (vertices and face centroids) against the other's triangles, exact.
+  auto one_way = [](const lode::Mesh& from, const lode::Mesh& to) {
+    std::vector<double> x, y, z;
+    for (std::size_t v = 0; v < from.num_vertices(); ++v) x.push_back(from.x[v]), y.push_back(from.y[v]), z.push_back(from.z[v]);
+    for (std::size_t f = 0; f < from.num_faces(); ++f) {
+      const uint32_t a = from.tri[3 * f], b = from.tri[3 * f + 1], c = from.tri[3 * f + 2];
+      x.push_back((from.x[a] + from.x[b] + from.x[c]) / 3), y.push_back((from.y[a] + from.y[b] + from.y[c]) / 3);
+      z.push_back((from.z[a] + from.z[b] + from.z[c]) / 3);
+    }
+    std::vector<double> d(x.size());
+    const lode::kernels::Scene scene(lode::view(to));
+    scene.closest_distances(lode::view(to), x, y, z, d);
+    return *std::max_element(d.begin(), d.end());
+  };
+  q.hausdorff = std::max(one_way(in, out), one_way(out, in));
+  q.self_pairs = lode::kernels::self_intersections(lode::view(out)).size();
+  return q;
+}
+
+// Lode's reconstruct and CGAL's isotropic remeshing of `in` at l_rec = its mean edge.
+// `edge` <= 0: l_rec = the input's mean edge.
+void reconstruct_case(const lode::Mesh& in, const std::string& name, double edge, const Options& opt, Report& rep) {
+  const bool mean = !(edge > 0);
+  if (mean) edge = lode::kernels::mean_edge_length(lode::view(in));
+  std::printf("\nreconstruction of %s (%zu triangles) at l_rec = %.6g%s\n", name.c_str(), in.num_faces(), edge,
+              mean ? " (its mean edge)" : "");
+  lode::ReconstructParams p;
+  p.edge = edge;
+  p.report_distances = false;  // measured below, as for CGAL's output
+  lode::ReconstructResult lr;
+  double lode_1 = 0;
+  {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    lode_1 = best_of(opt.repeat, [&] { lr = lode::reconstruct(in, p); });
+  }
+  const double lode_n = best_of(opt.repeat, [&] { lr = lode::reconstruct(in, p); });
+  SM cm;
+  const double cgal_s = best_of(
+      opt.repeat,
+      [&] {
+        auto ecm = cm.add_property_map<SM::Edge_index, bool>("e:sharp", false).first;
+        PMP::detect_sharp_edges(cm, 60.0, ecm);
+        PMP::isotropic_remeshing(faces(cm), edge, cm, CGAL::parameters::number_of_iterations(3).edge_is_constrained_map(ecm));
+      },
+      [&] { cm = to_cgal(in); });
+  const lode::Mesh cgal_out = from_cgal(cm);
+  const Quality ql = quality(in, lr.mesh), qc = quality(in, cgal_out);
+  const std::string k = "reconstruct." + name + ".";
+  rep.add(k + "lode_s_1thread", lode_1);
+  rep.add(k + "lode_s_all_threads", lode_n);
+  rep.add(k + "cgal_isotropic_remeshing_s", cgal_s);
+  for (const auto& [who, q] : {std::pair<std::string, Quality>{"lode", ql}, {"cgal", qc}}) {
+    rep.add(k + who + "_faces", static_cast<double>(q.faces));
+    rep.add(k + who + "_min_angle_deg", q.min_angle);
+    rep.add(k + who + "_share_under_20_deg", q.share_under_20);
+    rep.add(k + who + "_faces_under_5_deg", static_cast<double>(q.under_5));
+    rep.add(k + who + "_hausdorff_l_rec", q.hausdorff / edge);
+    rep.add(k + who + "_self_intersecting_pairs", static_cast<double>(q.self_pairs));
+  }
+  rep.ratio(k + "ratio_cgal_over_lode_1thread", cgal_s, lode_1, 0);
+  rep.ratio(k + "ratio_cgal_over_lode_all_threads", cgal_s, lode_n, 3);
+}
+
+void reconstruct_cases(const Options& opt, Report& rep) {
+  if (opt.reconstruct_triangles > 0) {
+    lode::GenerateParams g;
+    g.triangles = opt.reconstruct_triangles;
+    reconstruct_case(lode::generate_orebody(g), "lens" + std::to_string(opt.reconstruct_triangles), 0, opt, rep);
+  }
+  // FILE or FILE@EDGE.
+  for (std::size_t i = 0; i < opt.reconstruct_meshes.size(); ++i) {
+    const std::string& a = opt.reconstruct_meshes[i];
+    const std::size_t at = a.rfind('@');
+    const double edge = at == std::string::npos ? 0 : std::stod(a.substr(at + 1));
+    reconstruct_case(lode::io::read_mesh(a.substr(0, at)), "mesh" + std::to_string(i), edge, opt, rep);
+  }
+}
+
+void write_json(const Options& opt, const Report& rep) {
+  if (!opt.json.empty()) {
+    std::ofstream out(opt.json);
+    out << "{\n  \"cgal_version\": \"" << CGAL_VERSION_STR << "\",\n  \"repeat\": " << opt.repeat << ",\n  \"rings\": " << opt.rings
+        << ",\n  \"queries\": " << opt.queries << ",\n  \"figures\": {\n";
+    for (std::size_t i = 0; i < rep.values.size(); ++i) {
+      char b[64];
+      std::snprintf(b, sizeof b, "%.9g", rep.values[i].second);
+      const std::string& key = rep.values[i].first;
+      out << "    \"" << key.substr(0, key.find(' ')) << "\": " << b << (i + 1 < rep.values.size() ? ",\n" : "\n");
+    }
+    out << "  }\n}\n";
+    std::printf("\nwrote %s\n", opt.json.c_str());
+  }
 }
 
 }  // namespace
@@ -165,6 +320,12 @@ int main(int argc, char** argv) try {
   const Options opt = parse(argc, argv);
   const int all_threads = tbb::info::default_concurrency();
   Report rep;
+  if (opt.only_reconstruct) {
+    std::printf("Lode vs CGAL %s, reconstruction only, best of %d runs\n", CGAL_VERSION_STR, opt.repeat);
+    reconstruct_cases(opt, rep);
+    write_json(opt, rep);
+    return 0;
+  }
   std::printf("Lode vs CGAL %s, generated lens, %zu requested triangles, best of %d runs, Lode at 1 and %d threads\n",
               CGAL_VERSION_STR, opt.triangles, opt.repeat, all_threads);
 
@@ -405,19 +566,9 @@ int main(int argc, char** argv) try {
     rep.ratio("self.ratio_cgal_self_intersections_over_lode_all_threads", cgal_all, lode_n, 0);
   }
 
-  if (!opt.json.empty()) {
-    std::ofstream out(opt.json);
-    out << "{\n  \"cgal_version\": \"" << CGAL_VERSION_STR << "\",\n  \"repeat\": " << opt.repeat << ",\n  \"rings\": " << opt.rings
-        << ",\n  \"queries\": " << opt.queries << ",\n  \"figures\": {\n";
-    for (std::size_t i = 0; i < rep.values.size(); ++i) {
-      char b[64];
-      std::snprintf(b, sizeof b, "%.9g", rep.values[i].second);
-      const std::string& key = rep.values[i].first;
-      out << "    \"" << key.substr(0, key.find(' ')) << "\": " << b << (i + 1 < rep.values.size() ? ",\n" : "\n");
-    }
-    out << "  }\n}\n";
-    std::printf("\nwrote %s\n", opt.json.c_str());
-  }
+  reconstruct_cases(opt, rep);
+
+  write_json(opt, rep);
   return 0;
 } catch (const std::exception& e) {
   std::fprintf(stderr, "bench_cgal_compare: %s\n", e.what());
