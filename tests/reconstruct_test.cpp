@@ -157,10 +157,19 @@ TEST(Reconstruct, SignMethodsAgreeOnAValidSurface) {
   ReconstructParams p;
   p.edge = voxel * 1.1;
   EXPECT_NE(reconstruct(lens, p).report.sign_method.find("pseudo-normal"), std::string::npos);
-  // One face turned over: no longer consistently oriented, so the winding number decides.
+  // One face turned over: a closed manifold still, whose outward order is unique, so it is
+  // turned back first and the pseudo-normal decides.
   Mesh flipped = lens;
   std::swap(flipped.tri[0], flipped.tri[1]);
-  EXPECT_NE(reconstruct(flipped, p).report.sign_method.find("winding"), std::string::npos);
+  const ReconstructResult rf = reconstruct(flipped, p);
+  EXPECT_EQ(rf.report.input_faces_reoriented, 1u);
+  EXPECT_NE(rf.report.sign_method.find("pseudo-normal"), std::string::npos);
+  // One face removed: open, so the winding number decides.
+  Mesh open = lens;
+  open.tri.resize(open.tri.size() - 3);
+  const ReconstructResult ro = reconstruct(open, p);
+  EXPECT_EQ(ro.report.input_faces_reoriented, 0u);
+  EXPECT_NE(ro.report.sign_method.find("winding"), std::string::npos);
 }
 // The band's distances are the exact distances to the nearest face (checked against every face
 // for a sample of voxels, at mine coordinates), every voxel nearer than the band is in it, and
@@ -544,4 +553,44 @@ TEST(ReconstructQuality, DistancesLeftOutChangeNothingElse) {
   EXPECT_EQ(with.report.share_min_angle_20, without.report.share_min_angle_20);
   EXPECT_EQ(with.report.faces_under_5, without.report.faces_under_5);
   EXPECT_EQ(with.report.angle_histogram, without.report.angle_histogram);
+}
+
+// A real blast solid written in mixed face order (blastsight's caseron: 20 faces, 6 reversed,
+// sharp edges and corners): reconstructed from its consistent outward orientation, valid, its
+// volume kept and within half a facet both ways (the winding numbers of the mixed faces lost 78%
+// of the volume and left border edges).
+TEST(ReconstructReal, MixedOrderCaseronIsReorientedFirst) {
+  const Mesh in = io::read_mesh(test::real_path("blastsight/caseron.off"));
+  ASSERT_FALSE(check(in).oriented);
+  ReconstructParams p;
+  p.edge = 5;
+  const ReconstructResult r = reconstruct(in, p);
+  EXPECT_EQ(r.report.input_faces_reoriented, 6u);
+  EXPECT_TRUE(r.report.valid) << r.report.defects;
+  EXPECT_TRUE(check(r.mesh).valid);
+  EXPECT_NEAR(r.report.volume_after, r.report.volume_before, 0.01 * r.report.volume_before);
+  EXPECT_LE(r.report.hausdorff, 0.5 * p.edge);
+  EXPECT_EQ(r.report.faces_under_5, 0u);
+  EXPECT_GE(r.report.share_min_angle_20, 0.995);
+  std::printf("caseron: %zu faces, share >= 20 deg %.4f, under 5 deg %zu, Hausdorff %.3f l_rec, lines %zu snapped of %zu\n",
+              r.report.output_faces, r.report.share_min_angle_20, r.report.faces_under_5, r.report.hausdorff / p.edge,
+              r.report.features_snapped, r.report.feature_lines);
+}
+
+// The OMF bunny's OBJ lists 34,817 vertices no face uses (up to 732 m off its surface): the
+// report samples only the surface (its Hausdorff figure was 18 l_rec from those points alone).
+TEST(ReconstructReal, BunnySamplesOnlyReferencedVertices) {
+  const Mesh in = io::read_mesh(test::real_path("omf/bunny.obj"));
+  const CheckReport c = check(in, {.self_intersections = false});
+  ASSERT_GT(c.unreferenced_vertices, 0u);
+  ReconstructParams p;
+  p.edge = 40;  // metres
+  const ReconstructResult r = reconstruct(in, p);
+  EXPECT_TRUE(r.report.valid) << r.report.defects;
+  EXPECT_EQ(r.report.samples_input, in.num_vertices() - c.unreferenced_vertices + in.num_faces());
+  EXPECT_LE(r.report.hausdorff, 0.5 * p.edge);
+  EXPECT_EQ(r.report.faces_under_5, 0u);
+  EXPECT_GE(r.report.share_min_angle_20, 0.995);
+  std::printf("bunny at %g m: %zu faces, share >= 20 deg %.4f, under 5 deg %zu, Hausdorff %.3f l_rec\n", p.edge,
+              r.report.output_faces, r.report.share_min_angle_20, r.report.faces_under_5, r.report.hausdorff / p.edge);
 }

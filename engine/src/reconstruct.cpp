@@ -128,6 +128,26 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
   const VertexCorners ivc = build_vertex_corners(input.tri, input.num_vertices());
   const CornerTable ict = build_corner_table(input.tri, ivc);
   const Orientation iorient = orient_consistently(in, ict, ivc);
+  // A closed manifold whose faces are written in mixed order (as wireframes often are: the
+  // blastsight caseron has 6 of 20 reversed): its winding numbers count the reversed faces
+  // against the others, and the level set lost 78% of the caseron's volume. Its consistent
+  // outward orientation is unique, so it is reconstructed from that (the faces reversed, the
+  // positions untouched) with the exact pseudo-normal sign. Open or non-manifold inputs keep
+  // their faces (an open component's "outward" is only a guess).
+  // (Every edge has two faces: in opposite directions, or in the same one where the order is mixed.)
+  if (iorient.flipped_faces > 0 && iorient.conflicts == 0 &&
+      std::all_of(ict.edge_status.begin(), ict.edge_status.end(),
+                  [](EdgeStatus e) { return e == EdgeStatus::manifold || e == EdgeStatus::flipped; }) &&
+      non_manifold_vertices(input.tri, ivc).empty()) {
+    Mesh oriented = input;
+    for (std::size_t f = 0; f < oriented.num_faces(); ++f)
+      if (iorient.flip[f]) std::swap(oriented.tri[3 * f + 1], oriented.tri[3 * f + 2]);
+    const double reorient_s = since(t_in);
+    ReconstructResult r = reconstruct(oriented, p);
+    r.report.input_faces_reoriented = iorient.flipped_faces;
+    r.report.timings_s.insert(r.report.timings_s.begin(), {"input.reorient", reorient_s});
+    return r;
+  }
   rep.volume_before = iorient.volume;
   rep.timings_s.emplace_back("input.topology", since(t_in)), t_in = Clock::now();
   clock.within("input", 0.03);
@@ -301,7 +321,19 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     // [0.5, 1.6] l_rec, 0.5 94.9%, 0.8 more than 96% with no face under 5 degrees (1, no
     // grading, leaves one).
     sp.grade_floor = 0.8;
-    const SnapResult sr = snap(m, si, sp);
+    SnapResult sr;
+    try {
+      sr = snap(m, si, sp);
+    } catch (const ConstraintError& e) {
+      // The snap could not lay a line and could not name it as conflicting (the bunny at
+      // 80 m: "a projective polyline cannot be laid in face ..."): the level set's surface is
+      // kept without features rather than the run refused; every line is reported left.
+      rep.features_left += si.lines.num_polylines();
+      rep.apexes_snapped = 0;
+      rep.features_error = e.what();
+      si.lines = Polylines{}, si.points = {};
+      break;
+    }
     const auto pairs = self_intersections(view(sr.mesh));
     if (pairs.empty() || attempt == 3) {
       rep.features_snapped = sr.report.lines_snapped;
@@ -800,6 +832,18 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
       stop_between.checkpoint = &stop_report;
       HugeDoubles x, y, z;
       samples(input, x, y, z);
+      // Vertices no face uses are not on the input's surface (the OMF bunny's OBJ lists 34,817 of
+      // its 69,634 so, up to 732 m from it): not sampled.
+      {
+        std::vector<uint8_t> used(input.num_vertices(), 0);
+        for (const uint32_t v : input.tri) used[v] = 1;
+        if (std::find(used.begin(), used.end(), 0) != used.end()) {
+          std::size_t k = 0;
+          for (std::size_t i = 0; i < x.size(); ++i)
+            if (i >= used.size() || used[i]) x[k] = x[i], y[k] = y[i], z[k] = z[i], ++k;
+          x.resize(k), y.resize(k), z.resize(k);
+        }
+      }
       // Distances only (no point to classify): a double per sample.
       HugeDoubles a(x.size());
       closest_distances_reach_first(out_scene, view(m), x, y, z, a, 0.1 * p.edge, stop_between);

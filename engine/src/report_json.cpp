@@ -238,9 +238,10 @@ Json reconstruct_report_json(const ReconstructReport& r, const Units& u) {
   j["winding_evaluations"] = r.winding_evaluations;
   j["sign_tests"] = r.sign_tests;
   j["sign"] = r.sign_method;
+  j["input_faces_reoriented"] = r.input_faces_reoriented;
   j["features"] = {{"edges", r.feature_edges}, {"lines", r.feature_lines}, {"corners", r.feature_corners},
                    {"snapped", r.features_snapped}, {"left", r.features_left},
-                   {"points_dropped_by_thinning", r.feature_points_dropped},
+                   {"points_dropped_by_thinning", r.feature_points_dropped}, {"error", r.features_error},
                    {"apexes", r.apexes}, {"apexes_snapped", r.apexes_snapped}};
   j["edges_flipped"] = r.edges_flipped;
   j[u.len("hausdorff")] = {{"two_sided", r.hausdorff}, {"input_to_output", r.hausdorff_input_to_output},

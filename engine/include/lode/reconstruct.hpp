@@ -41,8 +41,12 @@ struct ReconstructReport {
   std::size_t winding_evaluations = 0;  ///< voxels whose sign took a winding number (the rest share a region's)
   std::size_t sign_tests = 0;           ///< voxels whose sign was tested, by either method
   std::string sign_method;
+  /// Faces of a closed manifold input written in the other order, reversed before the rest (0: none).
+  std::size_t input_faces_reoriented = 0;
   std::size_t feature_edges = 0, feature_lines = 0, feature_corners = 0;
   std::size_t features_snapped = 0, features_left = 0;
+  /// Why every feature was left, where the snap failed outright (empty otherwise).
+  std::string features_error;
   std::size_t feature_points_dropped = 0;  ///< detected line vertices within feature_tolerance of the thinned lines
   std::size_t apexes = 0, apexes_snapped = 0;  ///< 0-dimensional features found, and kept as vertices
   std::size_t edges_flipped = 0;
