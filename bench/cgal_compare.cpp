@@ -223,7 +223,10 @@ Quality quality(const lode::Mesh& in, const lode::Mesh& out) {
   // One side's samples (vertices and face centroids) against the other's triangles, exact.
   auto one_way = [](const lode::Mesh& from, const lode::Mesh& to) {
     std::vector<double> x, y, z;
-    for (std::size_t v = 0; v < from.num_vertices(); ++v) x.push_back(from.x[v]), y.push_back(from.y[v]), z.push_back(from.z[v]);
+    std::vector<uint8_t> used(from.num_vertices(), 0);  // loose vertices are not on the surface
+    for (const uint32_t v : from.tri) used[v] = 1;
+    for (std::size_t v = 0; v < from.num_vertices(); ++v)
+      if (used[v]) x.push_back(from.x[v]), y.push_back(from.y[v]), z.push_back(from.z[v]);
     for (std::size_t f = 0; f < from.num_faces(); ++f) {
       const uint32_t a = from.tri[3 * f], b = from.tri[3 * f + 1], c = from.tri[3 * f + 2];
       x.push_back((from.x[a] + from.x[b] + from.x[c]) / 3), y.push_back((from.y[a] + from.y[b] + from.y[c]) / 3);
