@@ -414,7 +414,8 @@ TEST(ReconstructReal, RepairedBabbittIsValidWithoutNeedles) {
   // (their three vertices on lines); the rest, with a free vertex, are a few in 10^4.
   EXPECT_LE(r.report.faces_under_5, r.report.faces_under_5_on_features + r.report.output_faces / 2000);
   EXPECT_EQ(r.report.apexes_snapped, r.report.apexes);
-  std::printf("babbitt: %zu apexes kept of %zu\n", r.report.apexes_snapped, r.report.apexes);
+  std::printf("babbitt: %zu apexes kept of %zu, %zu of %zu feature lines snapped\n", r.report.apexes_snapped, r.report.apexes,
+              r.report.features_snapped, r.report.feature_lines);
   std::printf("babbitt: samples beyond l_rec/2: %zu of %zu input, %zu of %zu output\n", r.report.far_samples_input_to_output,
               r.report.samples_input, r.report.far_samples_output_to_input, r.report.samples_output);
   // Issue 24's Hausdorff bound (l_rec / 2) holds for every output sample; of the input's, those
@@ -422,6 +423,9 @@ TEST(ReconstructReal, RepairedBabbittIsValidWithoutNeedles) {
   // 36 ft voxel, which the level set cannot hold (docs/reconstruct.md).
   EXPECT_EQ(r.report.far_samples_output_to_input, 0u);
   EXPECT_LE(r.report.hausdorff_output_to_input, 0.5 * p.edge);
+  // Feature lines snapped: 541 of 591 (lines shorter than half a facet are dropped; with two
+  // facets, as before, far fewer were kept).
+  EXPECT_GE(10 * r.report.features_snapped, 9 * r.report.feature_lines);
   EXPECT_LE(r.report.far_samples_input_to_output, r.report.samples_input / 400);
   std::printf("babbitt at %g ft: %zu faces, share >= 20 deg %.4f, under 5 deg %zu (%zu at fixed vertices), min angle %.3g, "
               "%zu between feature lines, Hausdorff %.3f l_rec (away from features %.3f)\n",

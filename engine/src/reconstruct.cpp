@@ -285,7 +285,10 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     rep.apexes = si.points.size();
   }
   std::vector<uint8_t> locked;
-  // Features shorter than two facets cannot be represented by the new mesh and are dropped.
+  // Open features shorter than half a facet are dropped: their two ends, both kept, would make an
+  // edge that short. (Two facets, as before, dropped 103 of the repaired Babbitt's 591 lines at
+  // 20 ft: 468 were snapped, 558 with half a facet, the count of faces under 5 degrees the same
+  // within noise; the bunny at 40 m comes within 0.24 l_rec of its input instead of 0.33.)
   {
     Polylines kept;
     for (std::size_t l = 0; l < si.lines.num_polylines(); ++l) {
@@ -293,7 +296,7 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
       const uint32_t s0 = si.lines.start[l], e0 = si.lines.start[l + 1];
       for (uint32_t i = s0; i + 1 < e0; ++i)
         len += std::hypot(si.lines.x[i + 1] - si.lines.x[i], si.lines.y[i + 1] - si.lines.y[i], si.lines.z[i + 1] - si.lines.z[i]);
-      if (len < 2 * p.edge && !si.lines.closed[l]) {
+      if (len < 0.5 * p.edge && !si.lines.closed[l]) {
         ++rep.features_left;
         continue;
       }
