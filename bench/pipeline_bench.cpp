@@ -84,6 +84,26 @@ static void BM_ReconstructNoDistances(benchmark::State& state) {
 }
 BENCHMARK(BM_ReconstructNoDistances)->Apply(bench::sizes)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
+// The lens with one face taken out: open, so the sign takes generalized winding numbers (issue
+// 24's second speed line, 5 s at 1M).
+static void BM_ReconstructWinding(benchmark::State& state) {
+  Mesh m = bench::orebody(static_cast<std::size_t>(state.range(0)));
+  m.tri.resize(m.tri.size() - 3);
+  ReconstructParams p;
+  p.edge = kernels::mean_edge_length(view(m));
+  ReconstructReport rep;
+  bench::PeakMemory peak;
+  for (auto _ : state) rep = reconstruct(m, p).report;
+  state.counters["output_triangles"] = static_cast<double>(rep.output_faces);
+  state.counters["winding_evaluations"] = static_cast<double>(rep.winding_evaluations);
+  state.counters["hausdorff_l_rec"] = rep.hausdorff / p.edge;
+  state.counters["share_min_angle_20"] = rep.share_min_angle_20;
+  state.counters["valid"] = rep.valid ? 1 : 0;
+  stage_counters(state, rep.timings_s);
+  size_counters(state, m, peak.bytes());
+}
+BENCHMARK(BM_ReconstructWinding)->Apply(bench::sizes)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+
 // Constraint lines (4 sections, 4 open lines, one crossing pair) and 2,000 points, all within a
 // fifth of an edge of the surface (inside d_max, half an edge).
 static void BM_Snap(benchmark::State& state) {
