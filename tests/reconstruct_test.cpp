@@ -598,3 +598,22 @@ TEST(ReconstructReal, BunnySamplesOnlyReferencedVertices) {
   std::printf("bunny at %g m: %zu faces, share >= 20 deg %.4f, under 5 deg %zu, Hausdorff %.3f l_rec\n", p.edge,
               r.report.output_faces, r.report.share_min_angle_20, r.report.faces_under_5, r.report.hausdorff / p.edge);
 }
+
+// The same part at other facet sides (not tuned to one l_rec): 3 and 6 m. (At 2.5 m, just over
+// the part's own 2 m triangles, 3 faces under 5 degrees are left beside a straight bottom rim:
+// docs/reconstruct.md.)
+TEST(ReconstructQuality, FandiskLikePartAtOtherEdges) {
+  const Mesh in = test::make_cad_part();
+  for (double edge : {3.0, 6.0}) {
+    ReconstructParams p;
+    p.edge = edge;
+    const ReconstructResult r = reconstruct(in, p);
+    EXPECT_TRUE(r.report.valid) << edge << ": " << r.report.defects;
+    EXPECT_EQ(r.report.features_snapped, r.report.feature_lines) << edge;
+    EXPECT_EQ(r.report.faces_under_5, 0u) << edge;
+    EXPECT_GE(r.report.share_min_angle_20, 0.995) << edge;
+    EXPECT_LE(r.report.hausdorff, 0.5 * p.edge) << edge;
+    std::printf("cad part at %g: %zu faces, share >= 20 deg %.4f, Hausdorff %.3f l_rec\n", edge, r.report.output_faces,
+                r.report.share_min_angle_20, r.report.hausdorff / edge);
+  }
+}
