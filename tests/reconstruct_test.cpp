@@ -157,10 +157,19 @@ TEST(Reconstruct, SignMethodsAgreeOnAValidSurface) {
   ReconstructParams p;
   p.edge = voxel * 1.1;
   EXPECT_NE(reconstruct(lens, p).report.sign_method.find("pseudo-normal"), std::string::npos);
-  // One face turned over: no longer consistently oriented, so the winding number decides.
+  // One face turned over: a closed manifold still, whose outward order is unique, so it is
+  // turned back first and the pseudo-normal decides.
   Mesh flipped = lens;
   std::swap(flipped.tri[0], flipped.tri[1]);
-  EXPECT_NE(reconstruct(flipped, p).report.sign_method.find("winding"), std::string::npos);
+  const ReconstructResult rf = reconstruct(flipped, p);
+  EXPECT_EQ(rf.report.input_faces_reoriented, 1u);
+  EXPECT_NE(rf.report.sign_method.find("pseudo-normal"), std::string::npos);
+  // One face removed: open, so the winding number decides.
+  Mesh open = lens;
+  open.tri.resize(open.tri.size() - 3);
+  const ReconstructResult ro = reconstruct(open, p);
+  EXPECT_EQ(ro.report.input_faces_reoriented, 0u);
+  EXPECT_NE(ro.report.sign_method.find("winding"), std::string::npos);
 }
 // The band's distances are the exact distances to the nearest face (checked against every face
 // for a sample of voxels, at mine coordinates), every voxel nearer than the band is in it, and
@@ -336,11 +345,10 @@ void expect_report_matches(const ReconstructResult& r, const char* what) {
 }  // namespace
 
 // A bumpy lens whose poles close fans of thin triangles and stand up as cone apexes: valid,
-// no needles, within half a facet both ways. At l_rec = its mean edge, 0.8% of the faces stay
-// under 20 degrees (none under 5): they sit along the crease arcs at the apexes' feet (4 lines of
-// 218 input edges, ~0.03 l_rec apart), every vertex of which is kept as a chain vertex; issue
-// 24's 99.5% is met there only once feature chains may be coarsened (not done: features are
-// kept exactly). At 2x the mean edge every face is >= 20 degrees.
+// no needles, within half a facet both ways. At l_rec = its mean edge, with the crease arcs at
+// the apexes' feet (4 lines of 218 input edges, ~0.05 l_rec apart) kept vertex for vertex, 0.9%
+// of the faces were under 20 degrees, beside those arcs; thinned to within 0.05 l_rec
+// (ReconstructParams::feature_tolerance), every face is >= 20 degrees.
 TEST(ReconstructQuality, FanPoleLens) {
   const Mesh in = test::make_fan_pole_lens();
   ReconstructParams p;
@@ -348,14 +356,16 @@ TEST(ReconstructQuality, FanPoleLens) {
   const ReconstructResult r = reconstruct(in, p);
   expect_report_matches(r, "fan-pole lens");
   EXPECT_TRUE(r.report.valid) << r.report.defects;
-  EXPECT_GE(r.report.share_min_angle_20, 0.99);
+  EXPECT_GE(r.report.share_min_angle_20, 0.995);
   EXPECT_EQ(r.report.faces_under_5, 0u);
+  EXPECT_GT(r.report.feature_points_dropped, 0u);
   EXPECT_GE(r.report.share_edges_in_range, 0.96);
   std::printf("fan-pole lens: %zu faces, share >= 20 deg %.4f, under 5 deg %zu, Hausdorff %.3f l_rec (away from features %.3f)\n",
               r.report.output_faces, r.report.share_min_angle_20, r.report.faces_under_5, r.report.hausdorff / p.edge,
               r.report.hausdorff_away_from_features / p.edge);
   EXPECT_LE(r.report.hausdorff_away_from_features, 0.5 * p.edge);
   EXPECT_LE(r.report.hausdorff, 0.5 * p.edge);
+  EXPECT_EQ(r.report.far_samples_input_to_output + r.report.far_samples_output_to_input, 0u);
   // The two raised poles are apexes (0-dimensional features): output vertices at their input
   // coordinates, to the bit.
   EXPECT_GE(r.report.apexes, 2u);
@@ -384,6 +394,8 @@ TEST(ReconstructQuality, CubeHasNoNeedles) {
   EXPECT_EQ(r.report.faces_under_5, 0u);
   EXPECT_GE(r.report.share_min_angle_20, 0.995);
   EXPECT_LE(r.report.hausdorff, 0.5 * p.edge);
+  EXPECT_EQ(r.report.far_samples_input_to_output + r.report.far_samples_output_to_input, 0u);
+  EXPECT_EQ(r.report.samples_output, r.mesh.num_vertices() + r.mesh.num_faces());
 }
 
 // The repaired Babbitt wireframe (the case of issue 24: 4e-13 degree angles before): valid,
@@ -402,7 +414,19 @@ TEST(ReconstructReal, RepairedBabbittIsValidWithoutNeedles) {
   // (their three vertices on lines); the rest, with a free vertex, are a few in 10^4.
   EXPECT_LE(r.report.faces_under_5, r.report.faces_under_5_on_features + r.report.output_faces / 2000);
   EXPECT_EQ(r.report.apexes_snapped, r.report.apexes);
-  std::printf("babbitt: %zu apexes kept of %zu\n", r.report.apexes_snapped, r.report.apexes);
+  std::printf("babbitt: %zu apexes kept of %zu, %zu of %zu feature lines snapped\n", r.report.apexes_snapped, r.report.apexes,
+              r.report.features_snapped, r.report.feature_lines);
+  std::printf("babbitt: samples beyond l_rec/2: %zu of %zu input, %zu of %zu output\n", r.report.far_samples_input_to_output,
+              r.report.samples_input, r.report.far_samples_output_to_input, r.report.samples_output);
+  // Issue 24's Hausdorff bound (l_rec / 2) holds for every output sample; of the input's, those
+  // beyond it (171 of 95,616 at 40 ft, the worst 3.8 l_rec) lie on parts thinner than the
+  // 36 ft voxel, which the level set cannot hold (docs/reconstruct.md).
+  EXPECT_EQ(r.report.far_samples_output_to_input, 0u);
+  EXPECT_LE(r.report.hausdorff_output_to_input, 0.5 * p.edge);
+  // Feature lines snapped: 541 of 591 (lines shorter than half a facet are dropped; with two
+  // facets, as before, far fewer were kept).
+  EXPECT_GE(10 * r.report.features_snapped, 9 * r.report.feature_lines);
+  EXPECT_LE(r.report.far_samples_input_to_output, r.report.samples_input / 400);
   std::printf("babbitt at %g ft: %zu faces, share >= 20 deg %.4f, under 5 deg %zu (%zu at fixed vertices), min angle %.3g, "
               "%zu between feature lines, Hausdorff %.3f l_rec (away from features %.3f)\n",
               p.edge, r.report.output_faces, r.report.share_min_angle_20, r.report.faces_under_5, r.report.faces_under_5_at_fixed,
@@ -462,4 +486,134 @@ TEST(ReconstructQuality, CadBracketKeepsCornersAndEdges) {
   for (std::size_t v = 0; v < m.num_vertices(); ++v) EXPECT_TRUE(verts.count({m.x[v], m.y[v], m.z[v]})) << "corner " << v;
   std::printf("bracket: %zu faces, share >= 20 deg %.4f, under 5 deg %zu, Hausdorff %.3f l_rec\n", r.report.output_faces,
               r.report.share_min_angle_20, r.report.faces_under_5, r.report.hausdorff / p.edge);
+}
+
+// A fandisk-like part (test::make_cad_part: creases of 52-90 degrees between curved faces, ten
+// corners where three creases meet) at mine coordinates: every corner an output vertex at its
+// input coordinates, every crease snapped, valid, within half a facet both ways, and the
+// report's quality lines met.
+TEST(ReconstructQuality, FandiskLikePartKeepsCreasesAndCorners) {
+  const Mesh in = test::make_cad_part();
+  {
+    const CheckReport c = check(in);
+    ASSERT_TRUE(c.valid) << "border " << c.border_edges << " nm " << c.non_manifold_edges << " nmv " << c.non_manifold_vertices
+                         << " flipped " << c.flipped_edges << " degenerate " << c.degenerate_faces << " dup " << c.duplicate_vertices
+                         << " si " << c.self_intersecting_pairs << " volume " << c.signed_volume;
+  }
+  ReconstructParams p;
+  p.edge = 4;
+  const ReconstructResult r = reconstruct(in, p);
+  expect_report_matches(r, "cad part");
+  std::printf("cad part: %zu faces, %zu lines (%zu snapped, %zu left), %zu corners, %zu apexes, share >= 20 deg %.4f, under 5 deg %zu "
+              "(%zu at fixed), edges in range %.4f, Hausdorff %.3f l_rec (in->out %.3f, out->in %.3f)\n",
+              r.report.output_faces, r.report.feature_lines, r.report.features_snapped, r.report.features_left,
+              r.report.feature_corners, r.report.apexes, r.report.share_min_angle_20, r.report.faces_under_5,
+              r.report.faces_under_5_at_fixed, r.report.share_edges_in_range, r.report.hausdorff / p.edge,
+              r.report.hausdorff_input_to_output / p.edge, r.report.hausdorff_output_to_input / p.edge);
+  EXPECT_TRUE(r.report.valid) << r.report.defects;
+  EXPECT_EQ(r.report.feature_corners, 10u);
+  EXPECT_EQ(r.report.features_left, 0u);
+  EXPECT_EQ(r.report.features_snapped, r.report.feature_lines);
+  EXPECT_EQ(r.report.faces_under_5, 0u);
+  EXPECT_GE(r.report.share_min_angle_20, 0.995);
+  EXPECT_GE(r.report.share_edges_in_range, 0.95);
+  EXPECT_LE(r.report.hausdorff, 0.5 * p.edge);
+  EXPECT_EQ(r.report.far_samples_input_to_output + r.report.far_samples_output_to_input, 0u);
+  EXPECT_EQ(r.report.samples_input, in.num_vertices() + in.num_faces());
+  // The ten corners (the profile's corners at the bottom and on the curved top) are output
+  // vertices at their input coordinates, to the bit.
+  std::set<std::array<double, 3>> verts;
+  for (std::size_t v = 0; v < r.mesh.num_vertices(); ++v) verts.insert({r.mesh.x[v], r.mesh.y[v], r.mesh.z[v]});
+  const double cx[5] = {0, 100, 100, 70, 0}, cy[5] = {0, 0, 45, 60, 60};
+  std::size_t corners = 0;
+  for (int k = 0; k < 5; ++k) {
+    // The vertical edge through this profile corner: its lowest and highest vertices.
+    double lo = INFINITY, hi = -INFINITY;
+    for (std::size_t v = 0; v < in.num_vertices(); ++v)
+      if (in.x[v] == 500000.25 + cx[k] && in.y[v] == 7000000.5 + cy[k]) lo = std::min(lo, in.z[v]), hi = std::max(hi, in.z[v]);
+    for (double z : {lo, hi})
+      if (std::isfinite(z)) {
+        ++corners;
+        EXPECT_TRUE(verts.count({500000.25 + cx[k], 7000000.5 + cy[k], z})) << "corner " << k << " at z " << z;
+      }
+  }
+  EXPECT_EQ(corners, 10u);
+}
+
+// Leaving the sampled distances out (report_distances = false, `--no-distances`) changes neither
+// the mesh nor the validity and quality figures; the distance figures stay 0.
+TEST(ReconstructQuality, DistancesLeftOutChangeNothingElse) {
+  const Mesh in = test::make_cad_part(4.0);
+  ReconstructParams p;
+  p.edge = 4;
+  const ReconstructResult with = reconstruct(in, p);
+  p.report_distances = false;
+  const ReconstructResult without = reconstruct(in, p);
+  EXPECT_TRUE(with.mesh == without.mesh);
+  EXPECT_GT(with.report.hausdorff, 0);
+  EXPECT_EQ(without.report.hausdorff, 0);
+  EXPECT_EQ(without.report.samples_input + without.report.samples_output, 0u);
+  EXPECT_EQ(with.report.valid, without.report.valid);
+  EXPECT_EQ(with.report.share_min_angle_20, without.report.share_min_angle_20);
+  EXPECT_EQ(with.report.faces_under_5, without.report.faces_under_5);
+  EXPECT_EQ(with.report.angle_histogram, without.report.angle_histogram);
+}
+
+// A real blast solid written in mixed face order (blastsight's caseron: 20 faces, 6 reversed,
+// sharp edges and corners): reconstructed from its consistent outward orientation, valid, its
+// volume kept and within half a facet both ways (the winding numbers of the mixed faces lost 78%
+// of the volume and left border edges).
+TEST(ReconstructReal, MixedOrderCaseronIsReorientedFirst) {
+  const Mesh in = io::read_mesh(test::real_path("blastsight/caseron.off"));
+  ASSERT_FALSE(check(in).oriented);
+  ReconstructParams p;
+  p.edge = 5;
+  const ReconstructResult r = reconstruct(in, p);
+  EXPECT_EQ(r.report.input_faces_reoriented, 6u);
+  EXPECT_TRUE(r.report.valid) << r.report.defects;
+  EXPECT_TRUE(check(r.mesh).valid);
+  EXPECT_NEAR(r.report.volume_after, r.report.volume_before, 0.01 * r.report.volume_before);
+  EXPECT_LE(r.report.hausdorff, 0.5 * p.edge);
+  EXPECT_EQ(r.report.faces_under_5, 0u);
+  EXPECT_GE(r.report.share_min_angle_20, 0.995);
+  std::printf("caseron: %zu faces, share >= 20 deg %.4f, under 5 deg %zu, Hausdorff %.3f l_rec, lines %zu snapped of %zu\n",
+              r.report.output_faces, r.report.share_min_angle_20, r.report.faces_under_5, r.report.hausdorff / p.edge,
+              r.report.features_snapped, r.report.feature_lines);
+}
+
+// The OMF bunny's OBJ lists 34,817 vertices no face uses (up to 732 m off its surface): the
+// report samples only the surface (its Hausdorff figure was 18 l_rec from those points alone).
+TEST(ReconstructReal, BunnySamplesOnlyReferencedVertices) {
+  const Mesh in = io::read_mesh(test::real_path("omf/bunny.obj"));
+  const CheckReport c = check(in, {.self_intersections = false});
+  ASSERT_GT(c.unreferenced_vertices, 0u);
+  ReconstructParams p;
+  p.edge = 40;  // metres
+  const ReconstructResult r = reconstruct(in, p);
+  EXPECT_TRUE(r.report.valid) << r.report.defects;
+  EXPECT_EQ(r.report.samples_input, in.num_vertices() - c.unreferenced_vertices + in.num_faces());
+  EXPECT_LE(r.report.hausdorff, 0.5 * p.edge);
+  EXPECT_EQ(r.report.faces_under_5, 0u);
+  EXPECT_GE(r.report.share_min_angle_20, 0.995);
+  std::printf("bunny at %g m: %zu faces, share >= 20 deg %.4f, under 5 deg %zu, Hausdorff %.3f l_rec\n", p.edge,
+              r.report.output_faces, r.report.share_min_angle_20, r.report.faces_under_5, r.report.hausdorff / p.edge);
+}
+
+// The same part at other facet sides (not tuned to one l_rec): 3 and 6 m. (At 2.5 m, just over
+// the part's own 2 m triangles, 3 faces under 5 degrees are left beside a straight bottom rim:
+// docs/reconstruct.md.)
+TEST(ReconstructQuality, FandiskLikePartAtOtherEdges) {
+  const Mesh in = test::make_cad_part();
+  for (double edge : {3.0, 6.0}) {
+    ReconstructParams p;
+    p.edge = edge;
+    const ReconstructResult r = reconstruct(in, p);
+    EXPECT_TRUE(r.report.valid) << edge << ": " << r.report.defects;
+    EXPECT_EQ(r.report.features_snapped, r.report.feature_lines) << edge;
+    EXPECT_EQ(r.report.faces_under_5, 0u) << edge;
+    EXPECT_GE(r.report.share_min_angle_20, 0.995) << edge;
+    EXPECT_LE(r.report.hausdorff, 0.5 * p.edge) << edge;
+    std::printf("cad part at %g: %zu faces, share >= 20 deg %.4f, Hausdorff %.3f l_rec\n", edge, r.report.output_faces,
+                r.report.share_min_angle_20, r.report.hausdorff / edge);
+  }
 }

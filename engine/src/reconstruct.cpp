@@ -27,6 +27,7 @@
 #include "kernels/topology/manifold.hpp"
 #include "kernels/topology/neighbourhood.hpp"
 #include "kernels/topology/orientation.hpp"
+#include "kernels/polyline/simplify.hpp"
 #include "lode/check.hpp"  // validate_mesh
 #include "lode/error.hpp"
 #include "lode/snap.hpp"
@@ -127,6 +128,26 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
   const VertexCorners ivc = build_vertex_corners(input.tri, input.num_vertices());
   const CornerTable ict = build_corner_table(input.tri, ivc);
   const Orientation iorient = orient_consistently(in, ict, ivc);
+  // A closed manifold whose faces are written in mixed order (as wireframes often are: the
+  // blastsight caseron has 6 of 20 reversed): its winding numbers count the reversed faces
+  // against the others, and the level set lost 78% of the caseron's volume. Its consistent
+  // outward orientation is unique, so it is reconstructed from that (the faces reversed, the
+  // positions untouched) with the exact pseudo-normal sign. Open or non-manifold inputs keep
+  // their faces (an open component's "outward" is only a guess).
+  // (Every edge has two faces: in opposite directions, or in the same one where the order is mixed.)
+  if (iorient.flipped_faces > 0 && iorient.conflicts == 0 &&
+      std::all_of(ict.edge_status.begin(), ict.edge_status.end(),
+                  [](EdgeStatus e) { return e == EdgeStatus::manifold || e == EdgeStatus::flipped; }) &&
+      non_manifold_vertices(input.tri, ivc).empty()) {
+    Mesh oriented = input;
+    for (std::size_t f = 0; f < oriented.num_faces(); ++f)
+      if (iorient.flip[f]) std::swap(oriented.tri[3 * f + 1], oriented.tri[3 * f + 2]);
+    const double reorient_s = since(t_in);
+    ReconstructResult r = reconstruct(oriented, p);
+    r.report.input_faces_reoriented = iorient.flipped_faces;
+    r.report.timings_s.insert(r.report.timings_s.begin(), {"input.reorient", reorient_s});
+    return r;
+  }
   rep.volume_before = iorient.volume;
   rep.timings_s.emplace_back("input.topology", since(t_in)), t_in = Clock::now();
   clock.within("input", 0.03);
@@ -207,11 +228,28 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
   rep.feature_edges = fl.feature_edges;
   rep.feature_corners = fl.corners.size();
   SnapInput si;
-  for (std::size_t l = 0; l + 1 < fl.start.size(); ++l) {
-    si.lines.begin_polyline(fl.closed[l] != 0);
-    for (uint32_t i = fl.start[l]; i < fl.start[l + 1]; ++i) {
-      const uint32_t v = fl.vertices[i];
-      si.lines.add_point(input.x[v], input.y[v], input.z[v]);
+  {
+    Polylines detected;
+    for (std::size_t l = 0; l + 1 < fl.start.size(); ++l) {
+      detected.begin_polyline(fl.closed[l] != 0);
+      for (uint32_t i = fl.start[l]; i < fl.start[l + 1]; ++i) {
+        const uint32_t v = fl.vertices[i];
+        detected.add_point(input.x[v], input.y[v], input.z[v]);
+      }
+    }
+    // The detected lines thinned by Douglas-Peucker (kernels/polyline/simplify) within
+    // feature_tolerance l_rec, their ends (the corners) always kept: every vertex left is an
+    // input vertex, bit for bit, and every input line vertex lies within that tolerance of the
+    // chain. Kept whole, a curved crease sampled far finer than l_rec (the fan-pole lens's arcs
+    // at the apexes' feet: 0.05 l_rec apart) becomes a chain of edges that short, with the
+    // triangles beside it thin: 0.9% of that lens's faces under 20 degrees.
+    const ControlPolylines thin =
+        p.feature_tolerance > 0 ? simplify_keep_keys(make_control_polylines(view(detected)), p.feature_tolerance * p.edge).lines
+                                : make_control_polylines(view(detected));
+    rep.feature_points_dropped = detected.num_points() - thin.num_points();
+    for (std::size_t l = 0; l < thin.num_polylines(); ++l) {
+      si.lines.begin_polyline(thin.closed[l] != 0);
+      for (uint32_t i = thin.start[l]; i < thin.start[l + 1]; ++i) si.lines.add_point(thin.x[i], thin.y[i], thin.z[i]);
     }
   }
   for (std::size_t l = 0; l < p.features.num_polylines(); ++l) {
@@ -247,7 +285,10 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     rep.apexes = si.points.size();
   }
   std::vector<uint8_t> locked;
-  // Features shorter than two facets cannot be represented by the new mesh and are dropped.
+  // Open features shorter than half a facet are dropped: their two ends, both kept, would make an
+  // edge that short. (Two facets, as before, dropped 103 of the repaired Babbitt's 591 lines at
+  // 20 ft: 468 were snapped, 558 with half a facet, the count of faces under 5 degrees the same
+  // within noise; the bunny at 40 m comes within 0.24 l_rec of its input instead of 0.33.)
   {
     Polylines kept;
     for (std::size_t l = 0; l < si.lines.num_polylines(); ++l) {
@@ -255,7 +296,7 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
       const uint32_t s0 = si.lines.start[l], e0 = si.lines.start[l + 1];
       for (uint32_t i = s0; i + 1 < e0; ++i)
         len += std::hypot(si.lines.x[i + 1] - si.lines.x[i], si.lines.y[i + 1] - si.lines.y[i], si.lines.z[i + 1] - si.lines.z[i]);
-      if (len < 2 * p.edge && !si.lines.closed[l]) {
+      if (len < 0.5 * p.edge && !si.lines.closed[l]) {
         ++rep.features_left;
         continue;
       }
@@ -268,7 +309,12 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
   // snapped from too far), leave out the lines near the crossing and snap again.
   for (int attempt = 0; attempt < 4 && si.lines.num_polylines() + si.points.size() > 0; ++attempt) {
     SnapParams sp;
-    sp.tolerance = p.edge;
+    // Two l_rec: the level set cuts an acute crease short (the 52-degree wedge of
+    // test::make_cad_part's corner lies 1.15 l_rec from it at l_rec = 4), and a line with a
+    // point beyond the tolerance is left whole, its corner rounded off (Hausdorff 1.15 l_rec
+    // there with 1 l_rec; 0.14 with 1.5 or 2). On the repaired Babbitt at 20 ft, 2 leaves 1
+    // line as too far where 1 left 21; lines whose snap makes faces cross are dropped below.
+    sp.tolerance = 2 * p.edge;
     sp.rings = 1;
     sp.clip = false;
     sp.drop_conflicting = true;
@@ -278,7 +324,19 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
     // [0.5, 1.6] l_rec, 0.5 94.9%, 0.8 more than 96% with no face under 5 degrees (1, no
     // grading, leaves one).
     sp.grade_floor = 0.8;
-    const SnapResult sr = snap(m, si, sp);
+    SnapResult sr;
+    try {
+      sr = snap(m, si, sp);
+    } catch (const ConstraintError& e) {
+      // The snap could not lay a line and could not name it as conflicting (the bunny at
+      // 80 m: "a projective polyline cannot be laid in face ..."): the level set's surface is
+      // kept without features rather than the run refused; every line is reported left.
+      rep.features_left += si.lines.num_polylines();
+      rep.apexes_snapped = 0;
+      rep.features_error = e.what();
+      si.lines = Polylines{}, si.points = {};
+      break;
+    }
     const auto pairs = self_intersections(view(sr.mesh));
     if (pairs.empty() || attempt == 3) {
       rep.features_snapped = sr.report.lines_snapped;
@@ -765,76 +823,96 @@ ReconstructResult reconstruct(const Mesh& input, const ReconstructParams& p) {
   // 4. Report.
   {
     auto t_rep = Clock::now();
-    // Asked 1.5M queries at 1M faces, once: Embree's Morton builder (0.05-0.09 s instead of
-    // 0.15-0.18 s for the SAH tree; the queries took no longer, measured interleaved).
-    const Scene out_scene(view(m), SceneBuild::fast_build);
-    rep.timings_s.emplace_back("report.scene", since(t_rep)), t_rep = Clock::now();
-    clock.within("report", 0.85);
-    QueryOptions stop_between;
-    stop_between.checkpoint = &stop_report;
-    HugeDoubles x, y, z;
-    samples(input, x, y, z);
-    // Distances only (no point to classify): a double per sample.
-    HugeDoubles a(x.size());
-    closest_distances_reach_first(out_scene, view(m), x, y, z, a, 0.1 * p.edge, stop_between);
-    clock.within("report", 0.9);
-    // Distance of each sample to the nearest feature line, to report the error away from them.
-    auto far_from_features = [&](const HugeDoubles& qx, const HugeDoubles& qy, const HugeDoubles& qz) {
-      std::vector<uint8_t> far(qx.size(), 1);
-      if (segments.size() == 0) return far;
-      parallel_blocks(qx.size(), 8192, [&](std::size_t lo, std::size_t hi) {
-        for (std::size_t i = lo; i < hi; ++i)
-          far[i] = std::isinf(segments.distance({qx[i], qy[i], qz[i]}, 2 * p.edge)) ? 1 : 0;
-      });
-      return far;
-    };
-    const auto far_a = far_from_features(x, y, z);
-    double sum = 0;
-    for (std::size_t i = 0; i < a.size(); ++i) {
-      rep.hausdorff_input_to_output = std::max(rep.hausdorff_input_to_output, a[i]);
-      if (far_a[i]) rep.hausdorff_away_from_features = std::max(rep.hausdorff_away_from_features, a[i]);
-      sum += a[i];
-    }
-    samples(m, x, y, z);
-    HugeDoubles b(x.size());
-    // A vertex the remesh left at its projection onto an input face lies on that face: its
-    // distance to it (zero up to rounding) bounds its distance to the input from above, and is
-    // taken without a search (~460k of the 1.4M output samples at 1M faces). The rest are
-    // searched, in the output's own order, which is the level set's leaf by leaf order: coherent
-    // already (the input's order, above, may be anything).
-    std::vector<uint32_t> searched;
-    searched.reserve(x.size());
-    for (uint32_t i = 0; i < x.size(); ++i) {
-      if (i < on_face.size() && on_face[i] != kNoFace) {
-        const uint32_t f = on_face[i];
-        auto corner = [&](int k) {
-          const uint32_t w = input.tri[3 * f + k];
-          return std::array<double, 3>{input.x[w], input.y[w], input.z[w]};
-        };
-        b[i] = std::sqrt(closest_point_on_triangle({x[i], y[i], z[i]}, corner(0), corner(1), corner(2)).dist2);
-      } else {
-        searched.push_back(i);
+    // The sampled distances both ways (the Hausdorff figures): a fifth of the time at 1M faces,
+    // so a caller that needs only the mesh and its validity may leave them out.
+    if (p.report_distances) {
+      // Asked 1.5M queries at 1M faces, once: Embree's Morton builder (0.05-0.09 s instead of
+      // 0.15-0.18 s for the SAH tree; the queries took no longer, measured interleaved).
+      const Scene out_scene(view(m), SceneBuild::fast_build);
+      rep.timings_s.emplace_back("report.scene", since(t_rep)), t_rep = Clock::now();
+      clock.within("report", 0.85);
+      QueryOptions stop_between;
+      stop_between.checkpoint = &stop_report;
+      HugeDoubles x, y, z;
+      samples(input, x, y, z);
+      // Vertices no face uses are not on the input's surface (the OMF bunny's OBJ lists 34,817 of
+      // its 69,634 so, up to 732 m from it): not sampled.
+      {
+        std::vector<uint8_t> used(input.num_vertices(), 0);
+        for (const uint32_t v : input.tri) used[v] = 1;
+        if (std::find(used.begin(), used.end(), 0) != used.end()) {
+          std::size_t k = 0;
+          for (std::size_t i = 0; i < x.size(); ++i)
+            if (i >= used.size() || used[i]) x[k] = x[i], y[k] = y[i], z[k] = z[i], ++k;
+          x.resize(k), y.resize(k), z.resize(k);
+        }
       }
+      // Distances only (no point to classify): a double per sample.
+      HugeDoubles a(x.size());
+      closest_distances_reach_first(out_scene, view(m), x, y, z, a, 0.1 * p.edge, stop_between);
+      clock.within("report", 0.9);
+      // Distance of each sample to the nearest feature line, to report the error away from them.
+      auto far_from_features = [&](const HugeDoubles& qx, const HugeDoubles& qy, const HugeDoubles& qz) {
+        std::vector<uint8_t> far(qx.size(), 1);
+        if (segments.size() == 0) return far;
+        parallel_blocks(qx.size(), 8192, [&](std::size_t lo, std::size_t hi) {
+          for (std::size_t i = lo; i < hi; ++i)
+            far[i] = std::isinf(segments.distance({qx[i], qy[i], qz[i]}, 2 * p.edge)) ? 1 : 0;
+        });
+        return far;
+      };
+      const auto far_a = far_from_features(x, y, z);
+      double sum = 0;
+      rep.samples_input = a.size();
+      for (std::size_t i = 0; i < a.size(); ++i) {
+        rep.far_samples_input_to_output += a[i] > 0.5 * p.edge ? 1 : 0;
+        rep.hausdorff_input_to_output = std::max(rep.hausdorff_input_to_output, a[i]);
+        if (far_a[i]) rep.hausdorff_away_from_features = std::max(rep.hausdorff_away_from_features, a[i]);
+        sum += a[i];
+      }
+      samples(m, x, y, z);
+      HugeDoubles b(x.size());
+      // A vertex the remesh left at its projection onto an input face lies on that face: its
+      // distance to it (zero up to rounding) bounds its distance to the input from above, and is
+      // taken without a search (~460k of the 1.4M output samples at 1M faces). The rest are
+      // searched, in the output's own order, which is the level set's leaf by leaf order: coherent
+      // already (the input's order, above, may be anything).
+      std::vector<uint32_t> searched;
+      searched.reserve(x.size());
+      for (uint32_t i = 0; i < x.size(); ++i) {
+        if (i < on_face.size() && on_face[i] != kNoFace) {
+          const uint32_t f = on_face[i];
+          auto corner = [&](int k) {
+            const uint32_t w = input.tri[3 * f + k];
+            return std::array<double, 3>{input.x[w], input.y[w], input.z[w]};
+          };
+          b[i] = std::sqrt(closest_point_on_triangle({x[i], y[i], z[i]}, corner(0), corner(1), corner(2)).dist2);
+        } else {
+          searched.push_back(i);
+        }
+      }
+      {
+        HugeDoubles sx(searched.size()), sy(searched.size()), sz(searched.size()), sd(searched.size());
+        for (std::size_t k = 0; k < searched.size(); ++k) sx[k] = x[searched[k]], sy[k] = y[searched[k]], sz[k] = z[searched[k]];
+        QueryOptions in_mesh_order;
+        in_mesh_order.coherent = true;
+        in_mesh_order.checkpoint = &stop_report;
+        closest_distances_reach_first(target, in, sx, sy, sz, sd, 0.1 * p.edge, in_mesh_order);
+        for (std::size_t k = 0; k < searched.size(); ++k) b[searched[k]] = sd[k];
+      }
+      const auto far_b = far_from_features(x, y, z);
+      rep.samples_output = b.size();
+      for (std::size_t i = 0; i < b.size(); ++i) {
+        rep.far_samples_output_to_input += b[i] > 0.5 * p.edge ? 1 : 0;
+        rep.hausdorff_output_to_input = std::max(rep.hausdorff_output_to_input, b[i]);
+        if (far_b[i]) rep.hausdorff_away_from_features = std::max(rep.hausdorff_away_from_features, b[i]);
+        sum += b[i];
+      }
+      rep.timings_s.emplace_back("report.distances", since(t_rep)), t_rep = Clock::now();
+      clock.within("report", 0.95);
+      rep.hausdorff = std::max(rep.hausdorff_input_to_output, rep.hausdorff_output_to_input);
+      rep.mean_distance = sum / static_cast<double>(a.size() + b.size());
     }
-    {
-      HugeDoubles sx(searched.size()), sy(searched.size()), sz(searched.size()), sd(searched.size());
-      for (std::size_t k = 0; k < searched.size(); ++k) sx[k] = x[searched[k]], sy[k] = y[searched[k]], sz[k] = z[searched[k]];
-      QueryOptions in_mesh_order;
-      in_mesh_order.coherent = true;
-      in_mesh_order.checkpoint = &stop_report;
-      closest_distances_reach_first(target, in, sx, sy, sz, sd, 0.1 * p.edge, in_mesh_order);
-      for (std::size_t k = 0; k < searched.size(); ++k) b[searched[k]] = sd[k];
-    }
-    const auto far_b = far_from_features(x, y, z);
-    for (std::size_t i = 0; i < b.size(); ++i) {
-      rep.hausdorff_output_to_input = std::max(rep.hausdorff_output_to_input, b[i]);
-      if (far_b[i]) rep.hausdorff_away_from_features = std::max(rep.hausdorff_away_from_features, b[i]);
-      sum += b[i];
-    }
-    rep.timings_s.emplace_back("report.distances", since(t_rep)), t_rep = Clock::now();
-    clock.within("report", 0.95);
-    rep.hausdorff = std::max(rep.hausdorff_input_to_output, rep.hausdorff_output_to_input);
-    rep.mean_distance = sum / static_cast<double>(a.size() + b.size());
     // Minimum angle and edge statistics over fixed blocks combined in order: the same bits
     // whatever the thread count.
     struct EdgeStats {

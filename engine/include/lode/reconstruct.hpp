@@ -24,7 +24,13 @@ struct ReconstructParams {
   /// Vertices off the feature lines whose angle deficit |2 pi - sum of angles| is at least this
   /// (radians) are apexes, kept as output vertices at their input coordinates (0: none).
   double apex_deficit_rad = 0.5;
+  /// The detected feature lines are thinned (Douglas-Peucker, ends and corners kept) to within
+  /// this many l_rec: their kept vertices stay input vertices exactly (0: every vertex kept).
+  double feature_tolerance = 0.05;
   int relax_iterations = 4;
+  /// Measure the sampled distances both ways (hausdorff*, mean_distance, far_samples_*): about a
+  /// fifth of the time at 1M faces. False leaves them 0; validity and quality are always reported.
+  bool report_distances = true;
   RunControl control;
 };
 
@@ -35,8 +41,13 @@ struct ReconstructReport {
   std::size_t winding_evaluations = 0;  ///< voxels whose sign took a winding number (the rest share a region's)
   std::size_t sign_tests = 0;           ///< voxels whose sign was tested, by either method
   std::string sign_method;
+  /// Faces of a closed manifold input written in the other order, reversed before the rest (0: none).
+  std::size_t input_faces_reoriented = 0;
   std::size_t feature_edges = 0, feature_lines = 0, feature_corners = 0;
   std::size_t features_snapped = 0, features_left = 0;
+  /// Why every feature was left, where the snap failed outright (empty otherwise).
+  std::string features_error;
+  std::size_t feature_points_dropped = 0;  ///< detected line vertices within feature_tolerance of the thinned lines
   std::size_t apexes = 0, apexes_snapped = 0;  ///< 0-dimensional features found, and kept as vertices
   std::size_t edges_flipped = 0;
   /// Repairs of triangles under 20 degrees: flips, edge collapses, free vertices moved in their fan's plane.
@@ -46,6 +57,11 @@ struct ReconstructReport {
   double hausdorff_input_to_output = 0, hausdorff_output_to_input = 0;
   double hausdorff_away_from_features = 0;  ///< samples farther than 2 l_rec from feature lines
   double mean_distance = 0;
+  /// Samples (vertices and face centroids) of each side farther than l_rec / 2 from the other
+  /// side (issue 24's bound), of samples_input and samples_output: where and how much of the
+  /// surface a Hausdorff figure above the bound comes from.
+  std::size_t far_samples_input_to_output = 0, far_samples_output_to_input = 0;
+  std::size_t samples_input = 0, samples_output = 0;
   double volume_before = 0, volume_after = 0;
   double min_angle_deg = 0;
   double edge_min = 0, edge_mean = 0, edge_max = 0, edge_stddev = 0;
