@@ -430,8 +430,7 @@ TEST(ReconstructReal, RepairedBabbittIsValidWithoutNeedles) {
   std::printf("babbitt at %g ft: %zu faces, share >= 20 deg %.4f, under 5 deg %zu (%zu at fixed vertices), min angle %.3g, "
               "%zu between feature lines, Hausdorff %.3f l_rec (away from features %.3f)\n",
               p.edge, r.report.output_faces, r.report.share_min_angle_20, r.report.faces_under_5, r.report.faces_under_5_at_fixed,
-              r.report.faces_under_5_on_features,
-              r.report.min_angle_deg, r.report.hausdorff / p.edge, r.report.hausdorff_away_from_features / p.edge);
+              r.report.min_angle_deg, r.report.faces_under_5_on_features, r.report.hausdorff / p.edge, r.report.hausdorff_away_from_features / p.edge);
 }
 
 // The needle repair works serially in a fixed order on lists found in fixed parallel blocks:
@@ -585,7 +584,9 @@ TEST(ReconstructReal, MixedOrderCaseronIsReorientedFirst) {
 // report samples only the surface (its Hausdorff figure was 18 l_rec from those points alone).
 TEST(ReconstructReal, BunnySamplesOnlyReferencedVertices) {
   const Mesh in = io::read_mesh(test::real_path("omf/bunny.obj"));
-  const CheckReport c = check(in, {.self_intersections = false});
+  CheckParams cp;
+  cp.self_intersections = false;
+  const CheckReport c = check(in, cp);
   ASSERT_GT(c.unreferenced_vertices, 0u);
   ReconstructParams p;
   p.edge = 40;  // metres
