@@ -600,6 +600,22 @@ TEST(ReconstructReal, BunnySamplesOnlyReferencedVertices) {
               r.report.output_faces, r.report.share_min_angle_20, r.report.faces_under_5, r.report.hausdorff / p.edge);
 }
 
+// The bunny at 80 m: its feature lines include short ones repeating a piece of a longer one, so
+// two points of the projective polylines fall on one place of a face; the embedding left them
+// apart and its segment recovery failed ("a projective polyline cannot be laid in face 4130"),
+// and every feature was left. They are one point now: the snap lays the lines.
+TEST(ReconstructReal, BunnyAt80mSnapsItsFeatures) {
+  const Mesh in = io::read_mesh(test::real_path("omf/bunny.obj"));
+  ReconstructParams p;
+  p.edge = 80;  // metres
+  p.report_distances = false;
+  const ReconstructResult r = reconstruct(in, p);
+  EXPECT_TRUE(r.report.valid) << r.report.defects;
+  EXPECT_EQ(r.report.features_error, "");
+  EXPECT_GT(2 * r.report.features_snapped, r.report.feature_lines);  // 177 of 328
+  EXPECT_EQ(r.report.faces_under_5, 0u);
+}
+
 // The same part at other facet sides (not tuned to one l_rec): 3 and 6 m. (At 2.5 m, just over
 // the part's own 2 m triangles, 3 faces under 5 degrees are left beside a straight bottom rim:
 // docs/reconstruct.md.)

@@ -392,6 +392,7 @@ class Embedder {
   std::vector<uint32_t> piece_seg_;   // piece -> the control point (within its polyline) its segment starts at
 
   std::vector<IPoint> pts_;
+  std::vector<std::pair<uint32_t, uint32_t>> alias_;  // a point of the polylines -> the one at its place it is
   std::unordered_map<uint32_t, uint32_t> vertex_point_;
   std::map<std::pair<uint64_t, uint64_t>, uint32_t> edge_point_;
   std::map<uint64_t, std::vector<uint32_t>> edge_list_;       // input edge -> points inside it
@@ -1210,6 +1211,7 @@ class Embedder {
           if (p.vertex != kNone) continue;
           p.vertex = p.kind == Kind::vertex ? p.a : m_.add_vertex(p.p[0], p.p[1], p.p[2]);
         }
+    for (const auto& [q, kept] : alias_) pts_[q].vertex = pts_[kept].vertex;
     for (const auto& [ek, v] : edge_list_) res_.edge_splits += v.size();
     std::vector<uint32_t> flat;
     for (std::size_t fi = 0; fi < faces.size(); ++fi)
@@ -1223,6 +1225,25 @@ class Embedder {
     }
     res_.face_splits = faces.size();
     return true;
+  }
+
+  // A point of the projective polylines at exactly the place of one already in the face's CDT
+  // (two lines along one path, such as reconstruct's feature lines where a short line repeats a
+  // piece of a longer one, cross an edge at one point): it is that point, and gets its vertex.
+  // Two points at one place left apart made the CDT's segment recovery fail ("cannot be laid").
+  // Two different control nodes are never merged here.
+  bool alias_to_placed(const FaceCdt& cdt, std::unordered_map<uint32_t, uint32_t>& local, uint32_t q) {
+    const double u = pts_[q].p[static_cast<std::size_t>(cdt.axis_u)], v = pts_[q].p[static_cast<std::size_t>(cdt.axis_v)];
+    for (uint32_t y = 0; y < cdt.pt.size(); ++y) {
+      if (cdt.pt[y].u != u || cdt.pt[y].v != v) continue;
+      const uint32_t kept = cdt.pt[y].ip;
+      if (kept == q) return false;
+      if (pts_[q].node != kNone && pts_[kept].node != kNone && pts_[q].node != pts_[kept].node) return false;
+      local[q] = y;
+      alias_.push_back({q, kept});
+      return true;
+    }
+    return false;
   }
 
   bool triangulate_face(uint32_t f, std::vector<std::array<uint32_t, 3>>& out) {
@@ -1256,10 +1277,12 @@ class Embedder {
       auto it = edge_list_.find(edge_key(u, w));
       if (it == edge_list_.end()) continue;
       std::vector<uint32_t> ps = it->second;
-      std::sort(ps.begin(), ps.end(), [&](uint32_t x, uint32_t y) { return pts_[x].t < pts_[y].t; });
+      // Ties by id, so both faces beside the edge keep the same one of two points at one place.
+      std::sort(ps.begin(), ps.end(), [&](uint32_t x, uint32_t y) { return pts_[x].t != pts_[y].t ? pts_[x].t < pts_[y].t : x < y; });
       if (u > w) std::reverse(ps.begin(), ps.end());
       uint32_t prev = i;
       for (uint32_t q : ps) {
+        if (alias_to_placed(cdt, local, q)) continue;
         const uint32_t x = cdt.add_point(pts_[q].p, q);
         local[q] = x;
         cdt.split_edge(prev, (i + 1) % 3, x);
@@ -1270,6 +1293,7 @@ class Embedder {
     if (fit != face_list_.end()) {
       const std::vector<uint32_t> inner = fit->second;
       for (uint32_t q : inner) {
+        if (alias_to_placed(cdt, local, q)) continue;
         const uint32_t x = cdt.add_point(pts_[q].p, q);
         local[q] = x;
         // A point a rounding away from the face's border or from another point (an exact tie in
