@@ -311,6 +311,27 @@ TEST(RemoveDuplicates, RealGocadFile74LoopsIn34DuplicatesOut40) {
   }
 }
 
+// A closed line within the crossing tolerance of its first point (a 2 cm loop, a section
+// through a bump that small) beside a 1.5 m loop: joined to it, it pinched the big loop into a
+// spike that turned straight back (the update refused the line; found by the long soak). It is
+// left out as degenerate, and the big loop goes through as drawn.
+TEST(Preprocess, LoopWithinTheCrossingToleranceIsDegenerate) {
+  Lines l;
+  l.add({at(0.0, 0, 0.0), at(0.2734, 0, 1.4629), at(-0.9699, 0, 1.1120)}, true);
+  l.add({at(-0.0814, 0, 0.5929), at(-0.0714, 0, 0.6040), at(-0.0658, 0, 0.6031)}, true);
+  PreprocessParams prm;
+  prm.crossing_tolerance = 0.398;
+  prm.sample_interval = 19.9;
+  const PreprocessResult r = preprocess_polylines(l.view(), prm);
+  ASSERT_EQ(r.lines.num_polylines(), 1u);
+  EXPECT_EQ(r.report.degenerate, (std::vector<uint32_t>{1}));
+  EXPECT_EQ(r.report.crossings.size(), 0u);
+  EXPECT_EQ(r.lines.num_points(), 3u);
+  // A loop wider than the tolerance stays.
+  prm.crossing_tolerance = 0.01;
+  EXPECT_EQ(preprocess_polylines(l.view(), prm).lines.num_polylines(), 2u);
+}
+
 TEST(RemoveDuplicates, RealGocadFileWithCrossingsAndResampling) {
   // The same file through the whole stage with a crossing tolerance and d_sam: loops on cross
   // sections and long sections meet; every crossing is one node shared by both loops.

@@ -74,6 +74,7 @@ Json update_report_json(const UpdateReport& r, const Units& u) {
   j["polylines"] = r.polylines;
   j["input_polylines"] = r.input_polylines;
   j["duplicate_polylines_removed"] = r.duplicate_polylines_removed;
+  j["degenerate_polylines_removed"] = r.degenerate_polylines_removed;
   j["repeated_points_removed"] = r.repeated_points_removed;
   j["crossings"] = r.crossings;
   {

@@ -324,6 +324,7 @@ UpdateReport Model::update(const Polylines& polylines, const UpdateParams& param
   const ControlPolylines& cl = pre.lines;
   rep.input_polylines = pre.report.input_polylines;
   rep.duplicate_polylines_removed = pre.report.duplicate_polylines_removed;
+  rep.degenerate_polylines_removed = pre.report.degenerate_polylines_dropped;
   rep.repeated_points_removed = pre.report.repeated_points_removed;
   rep.crossings = pre.report.crossing_groups;
   rep.polylines = cl.num_polylines();

@@ -39,6 +39,46 @@ PreprocessResult preprocess_polylines(const PolylinesView& in, const PreprocessP
     rep.degenerate.insert(rep.degenerate.end(), r.degenerate.begin(), r.degenerate.end());
     lines = std::move(r.lines);
   }
+  // A closed line whose every point lies within the crossing tolerance of its first one is a
+  // point at the scale where lines are joined (a section through a bump a few centimetres wide):
+  // joined with a line beside it, it would pinch that line into a spike doubling back on itself,
+  // which the update refuses. It goes, as degenerate. (The soak found a 2 cm loop inside a
+  // 1.5 m one at a tolerance of 0.4 m.)
+  if (params.crossing_tolerance > 0) {
+    std::vector<uint8_t> tiny(lines.num_polylines(), 0);
+    bool any = false;
+    const double t2 = params.crossing_tolerance * params.crossing_tolerance;
+    for (uint32_t l = 0; l < lines.num_polylines(); ++l) {
+      if (!lines.closed[l]) continue;
+      const uint32_t b = lines.start[l], e = lines.start[l + 1];
+      bool within = true;
+      for (uint32_t i = b + 1; i < e && within; ++i) {
+        const double dx = lines.x[i] - lines.x[b], dy = lines.y[i] - lines.y[b], dz = lines.z[i] - lines.z[b];
+        within = dx * dx + dy * dy + dz * dz <= t2;
+      }
+      if (within) tiny[l] = 1, any = true;
+    }
+    if (any) {
+      ControlPolylines kept;
+      kept.start.assign(1, 0);
+      for (uint32_t l = 0; l < lines.num_polylines(); ++l) {
+        if (tiny[l]) {
+          rep.degenerate.push_back(lines.source[l]);
+          continue;
+        }
+        for (uint32_t i = lines.start[l]; i < lines.start[l + 1]; ++i) {
+          kept.x.push_back(lines.x[i]), kept.y.push_back(lines.y[i]), kept.z.push_back(lines.z[i]);
+          kept.key.push_back(lines.key[i]);
+          kept.key_kind.push_back(lines.key_kind[i]);
+        }
+        kept.start.push_back(static_cast<uint32_t>(kept.x.size()));
+        kept.closed.push_back(lines.closed[l]);
+        kept.source.push_back(lines.source[l]);
+      }
+      number_nodes(kept);
+      lines = std::move(kept);
+    }
+  }
   rep.duplicate_polylines_removed = rep.duplicates.size();
   rep.degenerate_polylines_dropped = rep.degenerate.size();
   rep.corners = mark_key_nodes(lines, params.corner_angle_deg);

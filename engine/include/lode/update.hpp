@@ -123,6 +123,9 @@ struct UpdateReport {
   std::size_t faces_reoriented = 0;     ///< faces of the input turned to unify mixed face order
   std::size_t polylines = 0;            ///< control polylines after preprocessing
   std::size_t input_polylines = 0, duplicate_polylines_removed = 0, repeated_points_removed = 0;
+  /// Polylines left out as degenerate: fewer than 2 distinct points (3 closed), or a closed one
+  /// within the crossing tolerance of its first point (a point at that scale).
+  std::size_t degenerate_polylines_removed = 0;
   std::size_t crossings = 0;
   std::vector<CrossingMerge> crossing_merges;  ///< crossings found on the mesh and merged
   double max_crossing_gap = 0;                 ///< the largest gap one of them closed
