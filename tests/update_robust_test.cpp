@@ -10,6 +10,7 @@
 #include <cmath>
 #include <iostream>
 #include <set>
+#include <utility>
 
 #include "engine/src/mesh_view.hpp"
 #include "kernels/geometry/measures.hpp"
@@ -306,14 +307,9 @@ TEST(UpdateRobust, LineDoublingBackIsRefused) {
   }
 }
 
-// A resident model serving many edits of one part: the same short line pushed back and forth 1 m,
-// 400 times. Each update may collapse away what earlier ones made (their chain vertices, the
-// needles beside them), so every push applies, every result is valid and the part keeps its
-// density instead of every edit's vertices (before, the 60th push was refused and every one
-// after it); the vertices the model was built from keep their ids: those beyond the edits'
-// reach have the same id and bits at the end.
-TEST(UpdateRobust, ResidentModelDoesNotWear) {
-  const GenerateParams body{.seed = 1, .triangles = 500};
+// The wear case of the two tests below: a short piece of one of the lens's generated lines (2 m
+// out), and the same piece 1 m lower: taken in turn, every update moves the surface there.
+std::pair<Polylines, Polylines> back_and_forth(const GenerateParams& body) {
   const Polylines all = generate_control_lines(body, {.offset = 2});
   Polylines a, b;
   a.begin_polyline(), b.begin_polyline();
@@ -322,6 +318,18 @@ TEST(UpdateRobust, ResidentModelDoesNotWear) {
     a.add_point(all.x[s + i], all.y[s + i], all.z[s + i]);
     b.add_point(all.x[s + i], all.y[s + i], all.z[s + i] - 1.0);
   }
+  return {a, b};
+}
+
+// A resident model serving many edits of one part: the same short line pushed back and forth 1 m,
+// 400 times. Each update may collapse away what earlier ones made (their chain vertices, the
+// needles beside them), so every push applies, every result is valid and the part keeps its
+// density instead of every edit's vertices (before, the 60th push was refused and every one
+// after it); the vertices the model was built from keep their ids: those beyond the edits'
+// reach have the same id and bits at the end.
+TEST(UpdateRobust, ResidentModelDoesNotWear) {
+  const GenerateParams body{.seed = 1, .triangles = 500};
+  const auto [a, b] = back_and_forth(body);
   const Mesh input = generate_orebody(body);
   Model model(input);
   UpdateParams p;
@@ -370,14 +378,7 @@ TEST(UpdateRobust, ResidentModelDoesNotWear) {
 // earlier ones made and the part does not wear: ResidentModelDoesNotWear.)
 TEST(UpdateRobust, ResidentModelRefusesAnInvalidResultAndIsUnchanged) {
   const GenerateParams body{.seed = 1, .triangles = 500};
-  const Polylines all = generate_control_lines(body, {.offset = 2});
-  Polylines a, b;
-  a.begin_polyline(), b.begin_polyline();
-  const uint32_t s = all.start[4];
-  for (uint32_t i = 90; i < 110; i += 4) {
-    a.add_point(all.x[s + i], all.y[s + i], all.z[s + i]);
-    b.add_point(all.x[s + i], all.y[s + i], all.z[s + i] - 1.0);
-  }
+  const auto [a, b] = back_and_forth(body);
   Model model(generate_orebody(body));
   UpdateParams p;
   p.rings = 2;

@@ -144,24 +144,6 @@ uint32_t locate_polyline(const ControlPolylines& cl, uint32_t i) {
   return static_cast<uint32_t>(std::upper_bound(cl.start.begin(), cl.start.end(), i) - cl.start.begin() - 1);
 }
 
-// A copy of cl without the polylines flagged in `drop` (node ids renumbered).
-ControlPolylines without_polylines(const ControlPolylines& cl, const std::vector<uint8_t>& drop) {
-  ControlPolylines out;
-  out.start.assign(1, 0);
-  for (uint32_t l = 0; l < cl.num_polylines(); ++l) {
-    if (drop[l]) continue;
-    for (uint32_t i = cl.start[l]; i < cl.start[l + 1]; ++i) {
-      out.x.push_back(cl.x[i]), out.y.push_back(cl.y[i]), out.z.push_back(cl.z[i]);
-      out.key.push_back(cl.key[i]);
-      out.key_kind.push_back(cl.key_kind[i]);
-    }
-    out.start.push_back(static_cast<uint32_t>(out.x.size()));
-    out.closed.push_back(cl.closed[l]);
-    out.source.push_back(cl.source[l]);
-  }
-  number_nodes(out);
-  return out;
-}
 
 // The remesh's target edge length near the control lines: their point spacing (the median
 // distance between consecutive control points), which is the resolution the user drew at,
@@ -257,13 +239,9 @@ void refuse_doubling_back(const ControlPolylines& cl) {
     const bool closed = cl.closed[l] != 0;
     for (uint32_t j = closed ? 0 : 1; j < (closed ? k : k - 1); ++j) {
       const uint32_t a = s + (j + k - 1) % k, b = s + j, c = s + (j + 1) % k;
-      const double ux = cl.x[b] - cl.x[a], uy = cl.y[b] - cl.y[a], uz = cl.z[b] - cl.z[a];
-      const double wx = cl.x[c] - cl.x[b], wy = cl.y[c] - cl.y[b], wz = cl.z[c] - cl.z[b];
-      const double d = ux * wx + uy * wy + uz * wz;
-      if (!(d < 0)) continue;
-      const double cx = uy * wz - uz * wy, cy = uz * wx - ux * wz, cz = ux * wy - uy * wx;
-      const double uu = ux * ux + uy * uy + uz * uz, ww = wx * wx + wy * wy + wz * wz;
-      if (cx * cx + cy * cy + cz * cz > 1e-18 * uu * ww) continue;  // sine of the turn above 1e-9
+      if (!turns_straight_back(cl.x[b] - cl.x[a], cl.y[b] - cl.y[a], cl.z[b] - cl.z[a], cl.x[c] - cl.x[b],
+                               cl.y[c] - cl.y[b], cl.z[c] - cl.z[b]))
+        continue;
       std::ostringstream m;
       m.precision(15);
       m << "control polylines: polyline " << cl.source[l] << " turns straight back on itself at (" << cl.x[b] << ", "

@@ -114,4 +114,22 @@ ControlPolylines assemble(const ControlPolylines& in, std::vector<Piece>& pieces
 }
 
 }  // namespace polyline_detail
+ControlPolylines without_polylines(const ControlPolylines& cl, const std::vector<uint8_t>& drop) {
+  ControlPolylines out;
+  out.start.assign(1, 0);
+  for (uint32_t l = 0; l < cl.num_polylines(); ++l) {
+    if (drop[l]) continue;
+    for (uint32_t i = cl.start[l]; i < cl.start[l + 1]; ++i) {
+      out.x.push_back(cl.x[i]), out.y.push_back(cl.y[i]), out.z.push_back(cl.z[i]);
+      out.key.push_back(cl.key[i]);
+      out.key_kind.push_back(cl.key_kind[i]);
+    }
+    out.start.push_back(static_cast<uint32_t>(out.x.size()));
+    out.closed.push_back(cl.closed[l]);
+    out.source.push_back(cl.source[l]);
+  }
+  number_nodes(out);
+  return out;
+}
+
 }  // namespace lode::kernels

@@ -50,6 +50,20 @@ ControlPolylines make_control_polylines(const PolylinesView& in);
 /// Every kernel here calls it on its output; call it after editing flags or points by hand.
 void number_nodes(ControlPolylines& p);
 
+/// Whether a line turning from segment u (a -> b) into segment w (b -> c) goes straight back:
+/// the two point back at each other and the sine of the turn is below 1e-9, so they overlap
+/// and no surface holds both. The update refuses such a line; `lode section` removes the point.
+inline bool turns_straight_back(double ux, double uy, double uz, double wx, double wy, double wz) {
+  if (!(ux * wx + uy * wy + uz * wz < 0)) return false;
+  const double cx = uy * wz - uz * wy, cy = uz * wx - ux * wz, cz = ux * wy - uy * wx;
+  const double uu = ux * ux + uy * uy + uz * uz, ww = wx * wx + wy * wy + wz * wz;
+  return cx * cx + cy * cy + cz * cz <= 1e-18 * uu * ww;
+}
+
+/// A copy of p without the polylines flagged non-zero in `drop` (one flag per polyline), node
+/// ids renumbered.
+ControlPolylines without_polylines(const ControlPolylines& p, const std::vector<uint8_t>& drop);
+
 /// Asserts (debug builds) that the arrays are consistent; true when they are. A view with no
 /// start entries and no points is a valid empty set.
 bool well_formed(const PolylinesView& in);

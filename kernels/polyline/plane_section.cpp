@@ -6,6 +6,7 @@
 
 #include "kernels/core/parallel.hpp"
 #include "kernels/geometry/vec3.hpp"
+#include "kernels/polyline/control_polylines.hpp"
 
 namespace lode::kernels {
 namespace {
@@ -324,11 +325,11 @@ std::size_t offset_section_lines(SectionLines& l, std::size_t first, const Plane
       // Twice the signed area in the plane's frame: a loop pushed in farther than it is wide
       // can come out turned inside out (its moved segments all keep their directions, but the
       // loop winds the other way, wider than it was); it is gone as well.
-      auto area2 = [&](const std::vector<Vec3d>& q) {
+      auto area2 = [&](const std::vector<Vec3d>& line) {
         double a = 0;
-        for (std::size_t i = 0; i < q.size(); ++i) {
-          const Vec3d& u = q[i];
-          const Vec3d& w = q[(i + 1) % q.size()];
+        for (std::size_t i = 0; i < line.size(); ++i) {
+          const Vec3d& u = line[i];
+          const Vec3d& w = line[(i + 1) % line.size()];
           a += dot(u, e1) * dot(w, e2) - dot(w, e1) * dot(u, e2);
         }
         return a;
@@ -396,11 +397,10 @@ std::size_t remove_spikes(SectionLines& l, std::size_t first) {
     const bool closed = l.closed[q] != 0;
     std::vector<Vec3d> p;
     for (std::size_t i = l.start[q]; i < l.start[q + 1]; ++i) p.push_back(at(l, i));
-    // The update's test (refuse_doubling_back): the turn's sine below 1e-9 and the segments
-    // pointing back at each other.
+    // The update's own test of a line it refuses.
     auto back = [](const Vec3d& a, const Vec3d& b, const Vec3d& c) {
       const Vec3d u = b - a, w = c - b;
-      return dot(u, w) < 0 && squared_norm(cross(u, w)) <= 1e-18 * squared_norm(u) * squared_norm(w);
+      return turns_straight_back(u.x, u.y, u.z, w.x, w.y, w.z);
     };
     for (bool changed = true; changed && p.size() >= 3;) {
       changed = false;

@@ -59,24 +59,9 @@ PreprocessResult preprocess_polylines(const PolylinesView& in, const PreprocessP
       if (within) tiny[l] = 1, any = true;
     }
     if (any) {
-      ControlPolylines kept;
-      kept.start.assign(1, 0);
-      for (uint32_t l = 0; l < lines.num_polylines(); ++l) {
-        if (tiny[l]) {
-          rep.degenerate.push_back(lines.source[l]);
-          continue;
-        }
-        for (uint32_t i = lines.start[l]; i < lines.start[l + 1]; ++i) {
-          kept.x.push_back(lines.x[i]), kept.y.push_back(lines.y[i]), kept.z.push_back(lines.z[i]);
-          kept.key.push_back(lines.key[i]);
-          kept.key_kind.push_back(lines.key_kind[i]);
-        }
-        kept.start.push_back(static_cast<uint32_t>(kept.x.size()));
-        kept.closed.push_back(lines.closed[l]);
-        kept.source.push_back(lines.source[l]);
-      }
-      number_nodes(kept);
-      lines = std::move(kept);
+      for (uint32_t l = 0; l < lines.num_polylines(); ++l)
+        if (tiny[l]) rep.degenerate.push_back(lines.source[l]);
+      lines = without_polylines(lines, tiny);
     }
   }
   rep.duplicate_polylines_removed = rep.duplicates.size();
